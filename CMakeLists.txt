@@ -1,0 +1,33 @@
+cmake_minimum_required(VERSION 3.22)
+project(ptsurg VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(BUILD_TESTING "Build the Catch2 test suite" ON)
+option(PTSURG_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_library(ptsurg_warnings INTERFACE)
+target_compile_options(ptsurg_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+  -Wno-sign-conversion)
+
+add_subdirectory(core)
+add_subdirectory(config)
+add_subdirectory(cli)
+
+if(BUILD_TESTING)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PTSURG_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,7 @@
+find_package(benchmark REQUIRED)
+file(GLOB PTSURG_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(PTSURG_BENCH_SOURCES)
+  add_executable(ptsurg_bench ${PTSURG_BENCH_SOURCES})
+  target_link_libraries(ptsurg_bench PRIVATE ptsurg::core ptsurg::config benchmark::benchmark)
+  target_compile_definitions(ptsurg_bench PRIVATE PTSURG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -1,0 +1,58 @@
+#pragma once
+// Configuration of the three controllers ptsurg runs on the same loop:
+// the composite-DNN prescribed-time controller (eqs. 56–79) and the two
+// baselines, a boundary-layer sliding-mode controller and a PID.
+
+#include "core/common.hpp"
+#include "core/controller/dnn.hpp"
+#include "core/timebase/time_base.hpp"
+
+namespace ptsurg::core::controller {
+
+enum class ControllerKind { kPtftc, kSmc, kPid };
+ControllerKind controller_kind_from_string(const std::string& key, const std::string& name);
+std::string to_string(ControllerKind k);
+
+enum class ReferenceModelMode {
+  kSetpoint,  ///< x_m = [r; ṙ; 0]: A_m shapes the error dynamics (default, docs/control-design.md)
+  kFilter     ///< x_m integrates (59) driven by r, as written in the paper
+};
+
+struct PtftcConfig {
+  /// ρ of (29) for the controller (T_p, g, k of Table 2).
+  timebase::TimeBaseConfig timebase{1.0, 1.0, 3.0, 20.0, timebase::AfterWindow::kHold};
+  /// A_m of (59)/(86), 6×6 over x = [θ; θ̇; σ]. Rows 1,2,5,6 must equal those of 𝒜.
+  Mat6 a_m = Mat6::Zero();
+  /// A_r = 𝒜 − ℬ K_r (Appendix F), 6×6.
+  Mat6 a_r = Mat6::Zero();
+  double k_i = 1.0;  ///< K_I of (56)
+  ReferenceModelMode reference_model = ReferenceModelMode::kSetpoint;
+  DnnConfig dnn{};
+  Mat2 m_gain = (Mat2() << -0.3373, -0.3444, -0.3444, -0.3381).finished();  ///< 𝓜 (Appendix F)
+  double k_delta = 1.0, gamma_delta = 1.0, sigma_delta = 1.0, alpha6 = 1.0;  ///< (78)
+  double delta_min = 1.0e-6;  ///< guard of (78) at ‖Δ‖ → 0
+  /// The baseline F(ξ) of (18) includes the nominal model: u = M̄ v + K(θ̂) + M̄ r̈.
+  bool nominal_feedforward = true;
+
+  void validate(const std::string& prefix = "controller.ptftc") const;
+};
+
+/// Boundary-layer sliding mode on s = ė + λ e (per joint), fed measured θ and a
+/// filtered-difference velocity: u = M̄(−λ ė − η sat(s/φ)) + K(y).
+struct SmcConfig {
+  double lambda = 4.0;          ///< sliding-surface slope, 1/s
+  double eta = 30.0;            ///< switching gain, rad/s²
+  double phi = 0.5;             ///< boundary layer, rad/s
+  double velocity_cutoff_hz = 20.0;
+  bool nominal_feedforward = true;
+  void validate(const std::string& prefix = "controller.smc") const;
+};
+
+/// PID on e = r − y with filtered derivative and integrator clamping (anti-windup).
+struct PidConfig {
+  double kp = 20.0, ki = 20.0, kd = 0.5;  ///< N·m/rad, N·m/(rad·s), N·m·s/rad
+  double velocity_cutoff_hz = 20.0;
+  void validate(const std::string& prefix = "controller.pid") const;
+};
+
+}  // namespace ptsurg::core::controller

@@ -1,0 +1,35 @@
+#pragma once
+// Configuration of the prescribed-time descriptor observer (eqs. 31–47).
+// Gains are per joint (every matrix of the paper is block-diagonal over the two
+// joints here): see docs/control-design.md for the mapping and the choices.
+
+#include "core/common.hpp"
+#include "core/timebase/time_base.hpp"
+
+namespace ptsurg::core::observer {
+
+struct ObserverConfig {
+  /// ρ_o of (29) with T_{p,o}, k_o, g_o. Released to k_o after the window by default.
+  timebase::TimeBaseConfig timebase{1.0, 1.0e-10, 3.0, 1.0e3, timebase::AfterWindow::kRelease};
+  double y_gain = 1.0;  ///< Y = y·I_p of J = [0; Y] (transform π = ξ̄ − H⁻¹ J ξ_o), > 0
+  /// L = [l_theta·I; l_omega·I; l_fs·I] (6×2): nominal output injection of Ā_L.
+  double l_theta = 60.0, l_omega = 1200.0, l_fs = 60.0;
+  /// Π: prescribed-time injection, scaled by ρ_o: [pi_theta·I; pi_omega·I; pi_fs·I].
+  double pi_theta = 1.0e-3, pi_omega = 1.0e-3, pi_fs = 0.0;
+  double gamma_l = 1.0e-3;  ///< Γ_L of (46)
+  int rbf_centres = 10;     ///< l of (16)
+  double rbf_width = 1.0;   ///< ϱ of the Gaussian basis
+  double rbf_span_rad = 1.6;  ///< centres spread over [−span, span] on θ, scaled for θ̇ and u
+  double gamma_w = 1.0e-3;  ///< Γ_w of (47)
+  double gamma_u = 1.0e-3, gamma_omega = 1.0e-6, gamma_f = 1.0e-3, gamma_eps = 1.0e-3,
+         gamma_fs = 1.0e-3;  ///< γ of (41)–(45)
+  double q_u = 1.0, q_omega = 1.0, q_f = 1.0, q_eps = 1.0, q_fs = 1.0;  ///< Q_i = q·I of (36)–(40)
+  double boundary_layer_rad = 1.0e-3;  ///< sign(s) → sat(s/ε); 0 = pure sign
+  /// The observer's drift uses the nominal robot model (M, C, K, D at ξ̂);
+  /// false keeps only the double integrator Λ of (8) and leaves ϖ to the RBFNN.
+  bool nominal_model = true;
+
+  void validate(const std::string& prefix = "observer") const;
+};
+
+}  // namespace ptsurg::core::observer

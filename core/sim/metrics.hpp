@@ -1,0 +1,55 @@
+#pragma once
+// Metrics of design.md's output contract, computed from a finished trace.
+
+#include "core/common.hpp"
+#include "core/sim/scenario.hpp"
+#include "core/sim/trace.hpp"
+
+#include <string>
+#include <vector>
+
+namespace ptsurg::core::sim {
+
+struct EventSettling {
+  double t_s = 0.0;               ///< reference-step time
+  double settling_time_s = 0.0;   ///< max over joints; the window length if never settled
+  bool settled = false;           ///< all joints stayed inside the band before the next event
+};
+
+struct FaultRecord {
+  std::string kind;                 ///< "actuator" | "sensor" | "input_delay" | "output_delay" | "disturbance"
+  double onset_s = 0.0;
+  double recovery_time_s = 0.0;     ///< NaN if never back in the band before the next event/end
+  double detection_latency_s = 0.0; ///< NaN until a detector exists (supervisor issue)
+  double peak_error_rad = 0.0;      ///< max |θ − r| between onset and recovery
+};
+
+struct PrescribedTimeRecord {
+  double t0_s = 0.0;
+  std::string kind;       ///< "start" | "reference_step" | "fault_onset"
+  double tp_s = 0.0;
+  double error_at_tp = 0.0;  ///< ‖e_y‖ of the observer at t0 + T_p (rad)
+  double tracking_error_at_tp = 0.0;  ///< ‖θ − r‖ at t0 + T_p of the controller (rad)
+};
+
+struct Metrics {
+  std::string scenario;
+  std::string controller;
+  double dt_s = 0.0, duration_s = 0.0;
+  long steps = 0;
+  double settling_max_s = 0.0, settling_mean_s = 0.0;
+  std::vector<EventSettling> settling_per_event;
+  Vec2 tracking_rms_rad = Vec2::Zero();
+  Vec2 tracking_max_abs_after_transient_rad = Vec2::Zero();
+  Vec2 effort_rms = Vec2::Zero();   ///< of u_s (N·m)
+  double integral_u2 = 0.0;         ///< ∫ ‖u_s‖² dt
+  double observer_state_rms_error = 0.0;  ///< RMS of ‖ξ̂ − ξ‖ (NaN for controllers without observer)
+  Vec2 sensor_fault_rms_error = Vec2::Zero();  ///< RMS of ξ̂_fs − ξ_fs per joint
+  std::vector<FaultRecord> faults;
+  std::vector<PrescribedTimeRecord> prescribed_time;
+  double wall_s = 0.0, us_per_step = 0.0;  ///< filled in by the caller (core reads no clock)
+};
+
+Metrics compute_metrics(const Scenario& scenario, const Trace& trace);
+
+}  // namespace ptsurg::core::sim

@@ -1,0 +1,85 @@
+#pragma once
+// A scenario fully specifies one closed-loop run: the robot, the uncertainty of
+// the nominal model, the reference, the fault/delay/saturation channels, the
+// observer, the controllers and the metric definitions. It is what a scenario
+// file (deploy/scenarios/*.yaml) is loaded into; every key of the file is a
+// field here with the same name. validate() names the dotted key on failure.
+
+#include "core/channels/channels.hpp"
+#include "core/controller/controller_config.hpp"
+#include "core/model/robot_model.hpp"
+#include "core/observer/observer_config.hpp"
+
+#include <string>
+#include <vector>
+
+namespace ptsurg::core::sim {
+
+struct SimConfig {
+  double duration_s = 30.0;
+  double dt_s = 1.0e-3;   ///< control period
+  int plant_substeps = 4; ///< RK4 substeps of the plant per control period
+  void validate(const std::string& prefix = "sim") const;
+};
+
+/// Multiplicative mismatch between the true plant and the nominal model the
+/// observer and controllers use (the paper's "parametric uncertainties").
+struct Uncertainty {
+  double mass_scale = 1.0;
+  double stiffness_scale = 1.0;
+  double damping_scale = 1.0;
+  void validate(const std::string& prefix = "uncertainty") const;  ///< each in [0.1, 10]
+};
+
+struct ReferenceStep {
+  double t_s = 0.0;
+  Vec2 value_rad = Vec2::Zero();
+};
+
+/// r(t): piecewise-constant steps, or per-joint sinusoids offset + a·sin(ω t + φ).
+struct ReferenceConfig {
+  enum class Kind { kSteps, kSinusoid };
+  Kind kind = Kind::kSteps;
+  std::vector<ReferenceStep> steps{};     ///< sorted by t_s, first at t = 0
+  channels::Profile2 sinusoid{};          ///< onset/until ignored
+
+  Vec2 value(double t_s) const;
+  Vec2 velocity(double t_s) const;        ///< 0 for steps (events instead)
+  Vec2 acceleration(double t_s) const;
+  /// Times after t = 0 where r jumps (the reference-step events of the metrics).
+  std::vector<double> event_times() const;
+  void validate(const std::string& prefix = "reference") const;
+};
+
+struct MetricsConfig {
+  double settling_fraction = 0.02;   ///< band = fraction · |step| per joint
+  double settling_floor_rad = 0.005; ///< … but never narrower than this
+  double recovery_band_rad = 0.02;   ///< |θ − r| band defining recovery from a fault
+  double transient_s = 1.0;          ///< excluded after each event for max_abs_after_transient
+  double pt_error_bound_rad = 0.02;  ///< bound on ‖e_y‖, ‖ẑ‖ checked at t0 + T_p
+  void validate(const std::string& prefix = "metrics") const;
+};
+
+struct Scenario {
+  std::string name = "unnamed";
+  std::string description;
+  SimConfig sim{};
+  model::RobotParams robot{};
+  Uncertainty uncertainty{};
+  Vec2 initial_theta_rad = Vec2::Zero();
+  Vec2 initial_theta_dot_rad_s = Vec2::Zero();
+  ReferenceConfig reference{};
+  channels::ChannelsConfig channels{};
+  observer::ObserverConfig observer{};
+  controller::ControllerKind controller = controller::ControllerKind::kPtftc;
+  controller::PtftcConfig ptftc{};
+  controller::SmcConfig smc{};
+  controller::PidConfig pid{};
+  MetricsConfig metrics{};
+
+  /// The true plant: robot with the uncertainty applied.
+  model::RobotParams plant_params() const;
+  void validate() const;  ///< throws ConfigError(dotted key, reason)
+};
+
+}  // namespace ptsurg::core::sim

@@ -1,0 +1,45 @@
+#pragma once
+// Single-process closed loop: the plant (RK4, substeps), the actuator and sensor
+// channels, the observer and one controller, all at the control period dt.
+//
+// Per control step k (t_k = k·dt):
+//   1. y_k = θ(t_k − h(t_k)) + f_s(t_k)                      (sensor channel)
+//   2. ξ̂_k = observer.step(y_k, u_s,k−1)                      (ptftc only)
+//   3. u_k = controller.step(r(t_k), ξ̂_k or y_k)
+//   4. push u_k into the actuator channel; integrate the plant over
+//      [t_k, t_k + dt] with F(t) = sat(u(t − τ(t))) + f_a(t) + ω(t)
+//   5. record row k
+// A non-finite value anywhere stops the run with SimulationDiverged.
+
+#include "core/sim/metrics.hpp"
+#include "core/sim/scenario.hpp"
+#include "core/sim/trace.hpp"
+
+#include <stdexcept>
+
+namespace ptsurg::core::sim {
+
+class SimulationDiverged : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct SimResult {
+  Trace trace;
+  Metrics metrics;
+};
+
+/// Runs the scenario with scenario.controller. Throws SimulationDiverged.
+SimResult simulate(const Scenario& scenario);
+
+/// The trace's column names, in order:
+///   t_s, r_1, r_2, theta_1, theta_2, theta_dot_1, theta_dot_2, y_1, y_2,
+///   theta_hat_1, theta_hat_2, theta_dot_hat_1, theta_dot_hat_2, fs_hat_1, fs_hat_2,
+///   fs_true_1, fs_true_2 (ξ_fs = y − θ), f_s_1, f_s_2, f_a_1, f_a_2, tau_1, tau_2,
+///   h_1, h_2, u_1, u_2, u_s_1, u_s_2, force_1, force_2 (applied generalised force),
+///   e_1, e_2 (θ − r), e_y_norm, rho_o, rho_c, delta_1, delta_2, tip_x, tip_z.
+/// Baselines have no observer: their theta_hat is the measurement, their
+/// theta_dot_hat the filtered difference, fs_hat, e_y_norm, rho_o are 0.
+std::vector<std::string> trace_columns();
+
+}  // namespace ptsurg::core::sim

@@ -1,0 +1,51 @@
+#pragma once
+// Time-base generator of the prescribed-time design (eqs. 29–30):
+//
+//   ρ(t, t0)  = k_ρ (T_p / (T_p + t0 − t))^ϑ                              (29)
+//   ρ₁(t, t0) = k_ρ T_p/(ϑ − 1) [ (T_p / (T_p + t0 − t))^(ϑ−1) − 1 ]      (30)
+//
+// ρ ≥ k_ρ on [t0, t0 + T_p) and ρ₁ → ∞ as t → t0 + T_p. In discrete time ρ is
+// clipped at ρ_max (the blow-up is not representable) and, at and after
+// t0 + T_p, either held at ρ_max (`hold`) or released back to k_ρ (`release`).
+// restart(t0) begins a new window at an event (reference step, fault onset).
+// See docs/control-design.md.
+
+#include "core/common.hpp"
+
+namespace ptsurg::core::timebase {
+
+enum class AfterWindow { kHold, kRelease };
+
+struct TimeBaseConfig {
+  double tp_s = 1.0;         ///< prescribed time T_p > 0
+  double k_rho = 1.0;        ///< scale k_ρ > 0
+  double exponent = 3.0;     ///< ϑ ≥ 2
+  double rho_max = 1.0e3;    ///< clip ≥ k_ρ
+  AfterWindow after_window = AfterWindow::kHold;
+
+  void validate(const std::string& prefix) const;
+};
+
+class TimeBaseGenerator {
+ public:
+  explicit TimeBaseGenerator(const TimeBaseConfig& config);  // validates
+
+  void restart(double t0_s) { t0_s_ = t0_s; }
+  double t0_s() const { return t0_s_; }
+  bool in_window(double t_s) const { return t_s >= t0_s_ && t_s < t0_s_ + config_.tp_s; }
+
+  /// Clipped ρ(t, t0) ∈ [k_ρ, ρ_max] as used by the observer and controller.
+  double rho(double t_s) const;
+  /// Unclipped ρ(t, t0) of (29); +inf at and after t0 + T_p.
+  double rho_unclipped(double t_s) const;
+  /// Unclipped ρ₁(t, t0) of (30); +inf at and after t0 + T_p.
+  double rho1(double t_s) const;
+
+  const TimeBaseConfig& config() const { return config_; }
+
+ private:
+  TimeBaseConfig config_;
+  double t0_s_ = 0.0;
+};
+
+}  // namespace ptsurg::core::timebase
