@@ -12,6 +12,9 @@
 
 namespace ptsurg::core::channels {
 
+/// Largest delay τ or h a channel accepts, s (sizes the history buffers).
+inline constexpr double kMaxChannelDelay_s = 2.0;
+
 struct ChannelsConfig {
   Vec2 u_max_nm{12.0, 12.0};   ///< saturation level per joint
   Profile2 actuator_fault_nm{};
@@ -20,9 +23,12 @@ struct ChannelsConfig {
   Profile2 output_delay_s{};
   Profile2 disturbance_nm{};
 
-  void validate(const std::string& prefix = "channels") const;  ///< delays ≥ 0, u_max > 0
-  double max_input_delay_s() const;
-  double max_output_delay_s() const;
+  /// u_max > 0 finite per joint; every profile valid (Profile::validate); delay profiles
+  /// within [0, kMaxChannelDelay_s] for all t. Keys: prefix + ".u_max_nm[i]",
+  /// prefix + ".input_delay_s[i]" (+ ".offset" … for a profile field).
+  void validate(const std::string& prefix = "channels") const;
+  double max_input_delay_s() const;   ///< max over joints and t of τ_i(t)
+  double max_output_delay_s() const;  ///< max over joints and t of h_i(t)
 };
 
 /// Per-joint saturation: sat(u)_i = clamp(u_i, −u_max_i, u_max_i).       (35)
@@ -30,8 +36,10 @@ inline Vec2 saturate(const Vec2& u, const Vec2& u_max) {
   return u.cwiseMax(-u_max).cwiseMin(u_max);
 }
 
-/// Realises F(t) = sat(u(t − τ(t))) + f_a(t) + ω(t). Push the controller's
-/// command each control step, then read the force applied at any later time.
+/// Realises F(t) = sat(u(t − τ(t))) + f_a(t) + ω(t), per joint i with its own τ_i(t):
+/// u_τ,i(t) = sat(u_i(t − τ_i(t))). Push the controller's command each control step,
+/// then read the force applied at any later time. The input history before the
+/// first command is 0 (section 2.2). The constructor validates the config.
 class ActuatorChannel {
  public:
   ActuatorChannel(const ChannelsConfig& config, double dt_s);
@@ -48,7 +56,8 @@ class ActuatorChannel {
   DelayLine history_;
 };
 
-/// Realises y(t) = θ(t − h(t)) + f_s(t). Push the true θ each step.
+/// Realises y_i(t) = θ_i(t − h_i(t)) + f_s,i(t). Push the true θ each step; the
+/// history before the first sample is θ0 (section 2.2). The constructor validates.
 class SensorChannel {
  public:
   SensorChannel(const ChannelsConfig& config, double dt_s, const Vec2& theta0);

@@ -2,7 +2,7 @@
 // Deep neural network φ̂(ẑ_a) of the composite controller (eqs. 20–27, 75, 79).
 //
 // Weight layer j (j = 0 … κ) maps h_j ∈ R^{l_j} to a_j = ϑ̂_jᵀ h_j ∈ R^{l_{j+1}},
-// then h_{j+1} = ψ_{j+1}(a_j) with the layer's activation; h_0 = [x; 1] (the bias
+// then h_{j+1} = ψ(a_j) with the layer's activation activations[j]; h_0 = [x; 1] (the bias
 // is appended to the input, so layers[0] = dim(x) + 1) and the output is h_{κ+1}.
 // With layers [7, 7, 8, 9, 2] and activations {tanh, tanh, logistic, linear}
 // this is the network of section 4.1.
@@ -10,11 +10,26 @@
 // Ψ_j = ∂φ̂ / ∂Vec(ϑ̂_j) (dim output × l_j·l_{j+1}, Vec column-major) is computed
 // exactly by back-propagation (eq. 27 without the Taylor remainder).
 //
+// With S_j = ∂φ̂/∂a_j (output × l_{j+1}) the back-propagation is
+//   S_κ = diag(ψ'_κ(a_κ)),   S_{j−1} = S_j ϑ̂_jᵀ diag(ψ'_{j−1}(a_{j−1})),
+// and Ψ_j = S_j ⊗ h_jᵀ, i.e. column r + c·l_j of Ψ_j is h_j(r) · S_j(:, c)
+// (entry (r, c) of ϑ̂_j is Vec index r + c·l_j); this is Ξ_j (I ⊗ ψ̂_jᵀ) of (27).
+//
 // Weight law (79), explicit Euler over dt:
 //   Vec(ϑ̂_j) ← Vec(ϑ̂_j) + dt · Γ_ϑ ( −σ_ϑ Vec(ϑ̂_j) − ρ Vec(ϑ̂_j) + Ψ_jᵀ g ),
 //   g = Bᵀ P ẑ + M e_y  (dim output), supplied by the controller.
+// Every Ψ_j is taken at the last forward() input with the weights before the
+// step. Implemented as ϑ̂_j ← (1 − dt Γ (σ + ρ)) ϑ̂_j + dt Γ h_j (S_jᵀ g)ᵀ, which is
+// the same law (Ψ_jᵀ g reshaped to l_j × l_{j+1} is h_j (S_jᵀ g)ᵀ).
 //
-// All storage is allocated at construction; forward/update do not allocate.
+// Initial weights: std::mt19937_64(seed), drawn layer by layer in Vec order,
+// each w = scale · (2u − 1) with u = (raw >> 11) · 2⁻⁵³ ∈ [0, 1) — the same on
+// every platform (no std::uniform_real_distribution).
+//
+// All storage is allocated at construction; forward/regression/update do not
+// allocate. After update() (or a write through weights(j)) the next regression()
+// or update() first re-runs the forward pass at the stored input, so Ψ_j always
+// matches the current weights; output() keeps the last forward() value until then.
 
 #include "core/common.hpp"
 
@@ -38,12 +53,15 @@ struct DnnConfig {
   double gamma = 1.0;  ///< Γ_ϑ (scalar × I)
   double sigma = 1.0;  ///< σ_ϑ (scalar × I)
 
-  void validate(const std::string& prefix) const;  ///< ≥ 2 layers, sizes ≥ 1, #activations = #layers − 1
+  /// ≥ 2 layers, sizes in [1, kMaxLayerWidth], #activations = #layers − 1,
+  /// init_weight_scale ≥ 0, gamma > 0, sigma ≥ 0, all finite.
+  void validate(const std::string& prefix) const;
+  static constexpr int kMaxLayerWidth = 4096;
 };
 
 class Dnn {
  public:
-  explicit Dnn(const DnnConfig& config);  // validates
+  explicit Dnn(const DnnConfig& config);  // validates (key prefix "dnn")
 
   int input_dim() const { return config_.layers.front() - 1; }  ///< dim(x), without the bias
   int output_dim() const { return config_.layers.back(); }
@@ -60,7 +78,11 @@ class Dnn {
   void update(const Eigen::Ref<const Eigen::VectorXd>& g, double rho, double dt_s);
 
   const Eigen::MatrixXd& weights(int j) const { return weights_[static_cast<std::size_t>(j)]; }
-  Eigen::MatrixXd& weights(int j) { return weights_[static_cast<std::size_t>(j)]; }
+  /// Mutable access marks the cached forward pass stale (write before the next regression()).
+  Eigen::MatrixXd& weights(int j) {
+    forward_stale_ = true;
+    return weights_[static_cast<std::size_t>(j)];
+  }
   bool weights_finite() const;
 
   void reset();  ///< re-draws the initial weights from the seed
@@ -73,7 +95,15 @@ class Dnn {
   std::vector<Eigen::VectorXd> pre_;          // a_j
   std::vector<Eigen::MatrixXd> sens_;         // ∂φ̂/∂a_j, output × l_{j+1}
   std::vector<Eigen::MatrixXd> psi_;          // Ψ_j
+  std::vector<Eigen::VectorXd> sens_t_g_;     // S_jᵀ g, l_{j+1} (update scratch)
   Eigen::VectorXd output_;
+  bool forward_stale_ = true;  // weights changed since the cached forward pass
+  bool sens_valid_ = false;    // sens_ matches the cached forward pass
+
+  void draw_weights();
+  void run_forward();   // h_0 = inputs_[0] → pre_, inputs_, output_
+  void refresh();       // forward (if stale) and back-propagation (if not valid)
+  void backpropagate();
 };
 
 }  // namespace ptsurg::core::controller

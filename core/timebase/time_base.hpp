@@ -8,6 +8,7 @@
 // clipped at ρ_max (the blow-up is not representable) and, at and after
 // t0 + T_p, either held at ρ_max (`hold`) or released back to k_ρ (`release`).
 // restart(t0) begins a new window at an event (reference step, fault onset).
+// Before t0 the window has not begun: ρ = ρ_unclipped = k_ρ and ρ₁ = 0.
 // See docs/control-design.md.
 
 #include "core/common.hpp"
@@ -28,13 +29,15 @@ struct TimeBaseConfig {
 
 class TimeBaseGenerator {
  public:
-  explicit TimeBaseGenerator(const TimeBaseConfig& config);  // validates
+  explicit TimeBaseGenerator(const TimeBaseConfig& config);  // validates (key prefix "timebase")
 
   void restart(double t0_s) { t0_s_ = t0_s; }
   double t0_s() const { return t0_s_; }
   bool in_window(double t_s) const { return t_s >= t0_s_ && t_s < t0_s_ + config_.tp_s; }
 
-  /// Clipped ρ(t, t0) ∈ [k_ρ, ρ_max] as used by the observer and controller.
+  /// Clipped ρ(t, t0) ∈ [k_ρ, ρ_max] as used by the observer and controller:
+  /// k_ρ before t0, clamp(ρ_unclipped, k_ρ, ρ_max) on [t0, t0 + T_p), and ρ_max
+  /// (kHold) or k_ρ (kRelease) at and after t0 + T_p.
   double rho(double t_s) const;
   /// Unclipped ρ(t, t0) of (29); +inf at and after t0 + T_p.
   double rho_unclipped(double t_s) const;
