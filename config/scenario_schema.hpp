@@ -166,6 +166,7 @@ void describe(V& v, core::observer::ObserverConfig& s) {
   v.field("l_theta", s.l_theta);
   v.field("l_omega", s.l_omega);
   v.field("l_fs", s.l_fs);
+  v.field("l_fa", s.l_fa);
   v.field("pi_theta", s.pi_theta);
   v.field("pi_omega", s.pi_omega);
   v.field("pi_fs", s.pi_fs);
@@ -214,6 +215,7 @@ void describe(V& v, core::controller::PtftcConfig& s) {
   v.field("alpha6", s.alpha6);
   v.field("delta_min", s.delta_min);
   v.field("nominal_feedforward", s.nominal_feedforward);
+  v.field("compensate_actuator_fault", s.compensate_actuator_fault);
 }
 
 template <class V>

@@ -81,6 +81,7 @@ observer:                 # prescribed-time descriptor observer, eqs. (31)-(47)
   l_theta: 60.0           # chosen (L of A_L; Appendix F gives A_L only as a whole)
   l_omega: 1200.0         # chosen
   l_fs: 60.0              # chosen
+  l_fa: 0.0               # chosen: actuator-fault injection off (the paper's v3 alone)
   pi_theta: 0.001         # paper Table 2 (Pi = 1e-3)
   pi_omega: 0.001         # paper Table 2 (Pi = 1e-3)
   pi_fs: 0.0              # chosen
@@ -144,6 +145,7 @@ controller:
     alpha6: 1.0           # paper Table 2 (alpha_6)
     delta_min: 1.0e-6     # chosen: guard of (78) at |Delta| -> 0
     nominal_feedforward: true  # chosen
+    compensate_actuator_fault: true  # chosen: subtract the observer's f_a estimate from u
   smc:                    # baseline: boundary-layer sliding mode (stands in for [38])
     lambda: 4.0           # chosen
     eta: 30.0             # chosen

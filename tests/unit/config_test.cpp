@@ -3,6 +3,7 @@
 // one line naming file, dotted key and allowed range, and --set overrides work.
 
 #include "config/scenario_loader.hpp"
+#include "config/scenario_schema.hpp"
 #include "config/scenario_writer.hpp"
 #include "core/controller/controller_config.hpp"
 #include "core/controller/dnn.hpp"
@@ -103,7 +104,69 @@ void key_paths(const YAML::Node& n, const std::string& prefix, std::set<std::str
   }
 }
 
+// ---- member count of an aggregate (so a field added to a Config struct without
+// a key in config/scenario_schema.hpp fails this test) ----
+
+struct AnyMember {
+  template <class T>
+  operator T() const;  // unevaluated only
+};
+
+template <class T, std::size_t... I>
+constexpr bool brace_initializable(std::index_sequence<I...>) {
+  return requires { T{(void(I), AnyMember{})...}; };
+}
+
+template <class T, std::size_t N = 0>
+constexpr std::size_t member_count() {
+  if constexpr (brace_initializable<T>(std::make_index_sequence<N + 1>{}))
+    return member_count<T, N + 1>();
+  else
+    return N;
+}
+
+/// Counts the members a describe() table maps (a group's keys count as members).
+struct KeyCounter {
+  std::size_t n = 0;
+  template <class T>
+  void field(const char*, T&, ptsurg::config::FieldOpts = {}) {
+    ++n;
+  }
+  template <class F>
+  void group(const char*, F&& fn) {
+    fn(*this);
+  }
+};
+
+template <class T>
+void check_table_complete(const char* name) {
+  T value{};
+  KeyCounter counter;
+  ptsurg::config::describe(counter, value);
+  INFO(name << ": struct members vs keys in config/scenario_schema.hpp");
+  CHECK(counter.n == member_count<T>());
+}
+
 }  // namespace
+
+TEST_CASE("the schema table maps every member of every Config struct", "[config]") {
+  using namespace ptsurg::core;
+  check_table_complete<sim::Scenario>("Scenario");
+  check_table_complete<sim::SimConfig>("SimConfig");
+  check_table_complete<model::RobotParams>("RobotParams");
+  check_table_complete<sim::Uncertainty>("Uncertainty");
+  check_table_complete<sim::ReferenceStep>("ReferenceStep");
+  check_table_complete<sim::ReferenceConfig>("ReferenceConfig");
+  check_table_complete<channels::Profile>("Profile");
+  check_table_complete<channels::ChannelsConfig>("ChannelsConfig");
+  check_table_complete<timebase::TimeBaseConfig>("TimeBaseConfig");
+  check_table_complete<observer::ObserverConfig>("ObserverConfig");
+  check_table_complete<controller::DnnConfig>("DnnConfig");
+  check_table_complete<controller::PtftcConfig>("PtftcConfig");
+  check_table_complete<controller::SmcConfig>("SmcConfig");
+  check_table_complete<controller::PidConfig>("PidConfig");
+  check_table_complete<sim::MetricsConfig>("MetricsConfig");
+}
 
 TEST_CASE("every deploy/scenarios file loads and matches its YAML text", "[config]") {
   const auto files = scenario_files();
