@@ -13,6 +13,12 @@ enum class ControllerKind { kPtftc, kSmc, kPid };
 ControllerKind controller_kind_from_string(const std::string& key, const std::string& name);
 std::string to_string(ControllerKind k);
 
+/// How ρ enters the prescribed-time term of (77).
+enum class PtForm {
+  kLinear,     ///< −ρ K_r ẑ, as printed
+  kTimeScaled  ///< −K_r diag(ρ², ρ, ρ³) ẑ over [θ, θ̇, σ]: ρ rescales time (docs/control-design.md)
+};
+
 enum class ReferenceModelMode {
   kSetpoint,  ///< x_m = [r; ṙ; 0]: A_m shapes the error dynamics (default, docs/control-design.md)
   kFilter     ///< x_m integrates (59) driven by r, as written in the paper
@@ -26,6 +32,7 @@ struct PtftcConfig {
   /// A_r = 𝒜 − ℬ K_r (Appendix F), 6×6.
   Mat6 a_r = Mat6::Zero();
   double k_i = 1.0;  ///< K_I of (56)
+  PtForm pt_form = PtForm::kLinear;
   ReferenceModelMode reference_model = ReferenceModelMode::kSetpoint;
   DnnConfig dnn{};
   Mat2 m_gain = (Mat2() << -0.3373, -0.3444, -0.3444, -0.3381).finished();  ///< 𝓜 (Appendix F)
@@ -33,6 +40,8 @@ struct PtftcConfig {
   double delta_min = 1.0e-6;  ///< guard of (78) at ‖Δ‖ → 0
   /// The baseline F(ξ) of (18) includes the nominal model: u = M̄ v + K(θ̂) + M̄ r̈.
   bool nominal_feedforward = true;
+  /// Active fault compensation: subtract the observer's f̂_a from u.
+  bool compensate_actuator_fault = true;
 
   void validate(const std::string& prefix = "controller.ptftc") const;
 };
@@ -52,6 +61,7 @@ struct SmcConfig {
 struct PidConfig {
   double kp = 20.0, ki = 20.0, kd = 0.5;  ///< N·m/rad, N·m/(rad·s), N·m·s/rad
   double velocity_cutoff_hz = 20.0;
+  bool nominal_feedforward = true;  ///< adds K̄(r), the nominal elastic + gravity load
   void validate(const std::string& prefix = "controller.pid") const;
 };
 

@@ -14,6 +14,9 @@ struct ObserverConfig {
   double y_gain = 1.0;  ///< Y = y·I_p of J = [0; Y] (transform π = ξ̄ − H⁻¹ J ξ_o), > 0
   /// L = [l_theta·I; l_omega·I; l_fs·I] (6×2): nominal output injection of Ā_L.
   double l_theta = 60.0, l_omega = 1200.0, l_fs = 60.0;
+  /// Actuator-fault channel: f̂_a' = −l_fa·(S̄ξ̂ − y) (N·m/(rad·s)), entering the
+  /// nominal model with u_s; 0 disables it (the paper's v₃ alone). See docs/control-design.md.
+  double l_fa = 0.0;
   /// Π: prescribed-time injection, scaled by ρ_o: [pi_theta·I; pi_omega·I; pi_fs·I].
   double pi_theta = 1.0e-3, pi_omega = 1.0e-3, pi_fs = 0.0;
   double gamma_l = 1.0e-3;  ///< Γ_L of (46)

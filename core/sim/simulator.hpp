@@ -11,10 +11,12 @@
 //   5. record row k
 // A non-finite value anywhere stops the run with SimulationDiverged.
 
+#include "core/controller/controller.hpp"
 #include "core/sim/metrics.hpp"
 #include "core/sim/scenario.hpp"
 #include "core/sim/trace.hpp"
 
+#include <memory>
 #include <stdexcept>
 
 namespace ptsurg::core::sim {
@@ -29,17 +31,21 @@ struct SimResult {
   Metrics metrics;
 };
 
+/// The controller scenario.controller names, built from the scenario's nominal model.
+std::unique_ptr<controller::Controller> make_controller(const Scenario& scenario);
+
 /// Runs the scenario with scenario.controller. Throws SimulationDiverged.
 SimResult simulate(const Scenario& scenario);
 
 /// The trace's column names, in order:
 ///   t_s, r_1, r_2, theta_1, theta_2, theta_dot_1, theta_dot_2, y_1, y_2,
 ///   theta_hat_1, theta_hat_2, theta_dot_hat_1, theta_dot_hat_2, fs_hat_1, fs_hat_2,
-///   fs_true_1, fs_true_2 (ξ_fs = y − θ), f_s_1, f_s_2, f_a_1, f_a_2, tau_1, tau_2,
+///   fs_true_1, fs_true_2 (ξ_fs = y − θ), f_s_1, f_s_2, f_a_1, f_a_2,
+///   fa_hat_1, fa_hat_2 (estimated actuator fault), tau_1, tau_2,
 ///   h_1, h_2, u_1, u_2, u_s_1, u_s_2, force_1, force_2 (applied generalised force),
 ///   e_1, e_2 (θ − r), e_y_norm, rho_o, rho_c, delta_1, delta_2, tip_x, tip_z.
 /// Baselines have no observer: their theta_hat is the measurement, their
-/// theta_dot_hat the filtered difference, fs_hat, e_y_norm, rho_o are 0.
+/// theta_dot_hat the filtered difference, fs_hat, fa_hat, e_y_norm, rho_o are 0.
 std::vector<std::string> trace_columns();
 
 }  // namespace ptsurg::core::sim
