@@ -55,11 +55,25 @@ class RobotModel {
   /// Tip position in the base frame for bending angles θ and plane angles δ (eqs. 1–3), m.
   Vec3 tip_position(const Vec2& theta_rad, const Vec2& delta_rad = Vec2::Zero()) const;
 
+  /// ∂M/∂θ_k for k = 0, 1 (analytic; kg·m²/rad). C is built from these.
+  std::array<Mat2, 2> inertia_derivative(const Vec2& theta_rad) const;
+
+  /// Planar position (x, z) in the base frame of disk `disk` ∈ [1, N] of
+  /// segment `segment` ∈ {0, 1}, at arc length disk·l_i/N of that segment, m.
+  /// Disk N of segment 1 is the tip. Indices are checked by assertion only.
+  Vec2 disk_position_m(int segment, int disk, const Vec2& theta_rad) const;
+
+  /// Elastic stiffness E·I_b / l_i of each joint, N·m/rad.
+  Vec2 stiffness_nm_per_rad() const { return {stiffness_nm_per_rad_[0], stiffness_nm_per_rad_[1]}; }
+
  private:
   RobotParams params_;
   // implementation-defined precomputed constants (disk arc positions, stiffness, ...)
   std::array<double, 2> stiffness_nm_per_rad_{};
   Eigen::Vector2d gravity_dir_{};
+  Eigen::Vector2d gravity_mps2_{};      ///< gravity vector g·ĝ in the base (x, z) frame
+  Mat2 rotational_inertia_kgm2_{};      ///< constant disk-rotation part of M
+  double gravity_potential_zero_j_ = 0.0;  ///< −Σ m g·p_j at θ = 0, subtracted from U
 };
 
 }  // namespace ptsurg::core::model
