@@ -60,7 +60,7 @@ class RobotModel {
 
   /// Planar position (x, z) in the base frame of disk `disk` ∈ [1, N] of
   /// segment `segment` ∈ {0, 1}, at arc length disk·l_i/N of that segment, m.
-  /// Disk N of segment 1 is the tip. Indices are checked by assertion only.
+  /// Disk N of segment 1 (the distal one) is the tip. Indices are checked by assertion only.
   Vec2 disk_position_m(int segment, int disk, const Vec2& theta_rad) const;
 
   /// Elastic stiffness E·I_b / l_i of each joint, N·m/rad.
