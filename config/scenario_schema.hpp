@@ -67,6 +67,13 @@ struct EnumNames<core::controller::ReferenceModelMode> {
 };
 
 template <>
+struct EnumNames<core::observer::ObserverInputSource> {
+  static constexpr std::array<std::pair<core::observer::ObserverInputSource, std::string_view>, 2>
+      values{{{core::observer::ObserverInputSource::kCommanded, "commanded"},
+              {core::observer::ObserverInputSource::kApplied, "applied"}}};
+};
+
+template <>
 struct EnumNames<core::controller::PtForm> {
   static constexpr std::array<std::pair<core::controller::PtForm, std::string_view>, 2> values{
       {{core::controller::PtForm::kLinear, "linear"},
@@ -187,6 +194,7 @@ void describe(V& v, core::observer::ObserverConfig& s) {
   v.field("q_fs", s.q_fs);
   v.field("boundary_layer_rad", s.boundary_layer_rad);
   v.field("nominal_model", s.nominal_model);
+  v.field("input", s.input);
 }
 
 template <class V>

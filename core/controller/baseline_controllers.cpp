@@ -44,7 +44,8 @@ PidController::PidController(const PidConfig& config, const model::RobotParams& 
     : config_((config.validate(), config)),
       model_(nominal),
       u_max_(u_max_nm),
-      velocity_(config.velocity_cutoff_hz) {}
+      velocity_(config.velocity_cutoff_hz),
+      m0_(model_.inertia(Vec2::Zero())) {}
 
 void PidController::reset(double /*t0_s*/, const Vec2& y0_rad) {
   velocity_.reset(y0_rad);
@@ -57,13 +58,16 @@ const ControlOutput& PidController::step(const ControlInput& in, double dt_s) {
   const Vec2 yd = velocity_.step(y, dt_s);
   const Vec2 e = in.r_rad - y;
   const Vec2 ed = in.r_dot_rad_s - yd;
-  Vec2 u = config_.kp * e + config_.ki * integral_ + config_.kd * ed;
+  // Gains act in acceleration units through the nominal inertia at θ = 0, so one
+  // set of gains suits both joints (their inertias differ by 17×).
+  Vec2 u = m0_ * (config_.kp * e + config_.ki * integral_ + config_.kd * ed);
   if (config_.nominal_feedforward) u += model_.potential_force(in.r_rad);
   const Vec2 u_s = channels::saturate(u, u_max_);
   // Anti-windup: integrate only while the output is not pushed further into saturation.
   for (int i = 0; i < 2; ++i) {
     const bool sat_hi = u(i) > u_max_(i) && e(i) > 0.0;
     const bool sat_lo = u(i) < -u_max_(i) && e(i) < 0.0;
+    // (e > 0 raises u on joint i: the diagonal of M̄(0) is positive)
     if (!sat_hi && !sat_lo) integral_(i) += dt_s * e(i);
   }
   out_.u_nm = u;

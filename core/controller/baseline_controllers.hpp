@@ -5,8 +5,8 @@
 //
 // SMC (boundary layer):  e = y − r,  ė = ŷ̇ − ṙ,  s = ė + λe,
 //   u = M̄(y)(r̈ − λė − η·sat(s/φ)) + K̄(r) + D̄ŷ̇        (nominal_feedforward; else M̄(0)(…))
-// PID:  e = r − y,  u = k_p e + k_i ∫e + k_d (ṙ − ŷ̇) + K̄(r), integrator clamped at ±u_max
-//   (anti-windup).
+// PID:  e = r − y,  u = M̄(0)(k_p e + k_i ∫e + k_d (ṙ − ŷ̇)) + K̄(r), conditional
+//   integration while saturated (anti-windup). Gains in acceleration units (1/s², 1/s³, 1/s).
 
 #include "core/controller/controller.hpp"
 #include "core/controller/controller_config.hpp"
@@ -39,6 +39,7 @@ class PidController final : public Controller {
   model::RobotModel model_;
   Vec2 u_max_;
   VelocityFilter velocity_;
+  Mat2 m0_;
   Vec2 integral_ = Vec2::Zero();
   ControlOutput out_;
 };

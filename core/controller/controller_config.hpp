@@ -57,9 +57,10 @@ struct SmcConfig {
   void validate(const std::string& prefix = "controller.smc") const;
 };
 
-/// PID on e = r − y with filtered derivative and integrator clamping (anti-windup).
+/// PID on e = r − y with filtered derivative and conditional integration (anti-windup),
+/// scaled by the nominal inertia M̄(0): u = M̄(0)(k_p e + k_i ∫e + k_d ė) + K̄(r).
 struct PidConfig {
-  double kp = 20.0, ki = 20.0, kd = 0.5;  ///< N·m/rad, N·m/(rad·s), N·m·s/rad
+  double kp = 400.0, ki = 400.0, kd = 40.0;  ///< 1/s², 1/s³, 1/s
   double velocity_cutoff_hz = 20.0;
   bool nominal_feedforward = true;  ///< adds K̄(r), the nominal elastic + gravity load
   void validate(const std::string& prefix = "controller.pid") const;

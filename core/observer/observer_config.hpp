@@ -8,6 +8,12 @@
 
 namespace ptsurg::core::observer {
 
+/// Which actuator signal the observer's model is driven with.
+enum class ObserverInputSource {
+  kCommanded,  ///< u_s = sat(u(t)), the controller's output (the paper: τ(t) is unknown)
+  kApplied     ///< u_τ = sat(u(t − τ(t))) as reported by the actuator drive with each measurement
+};
+
 struct ObserverConfig {
   /// ρ_o of (29) with T_{p,o}, k_o, g_o. Released to k_o after the window by default.
   timebase::TimeBaseConfig timebase{1.0, 1.0e-10, 3.0, 1.0e3, timebase::AfterWindow::kRelease};
@@ -31,6 +37,7 @@ struct ObserverConfig {
   /// The observer's drift uses the nominal robot model (M, C, K, D at ξ̂);
   /// false keeps only the double integrator Λ of (8) and leaves ϖ to the RBFNN.
   bool nominal_model = true;
+  ObserverInputSource input = ObserverInputSource::kCommanded;
 
   void validate(const std::string& prefix = "observer") const;
 };

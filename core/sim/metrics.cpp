@@ -53,10 +53,18 @@ Metrics compute_metrics(const Scenario& s, const Trace& trace) {
   const std::size_t rows = trace.rows();
   const bool has_observer = s.controller == controller::ControllerKind::kPtftc;
 
-  // Event boundaries: reference steps after t = 0, and fault onsets.
+  // Event boundaries: reference steps after t = 0, and fault onsets. A window
+  // (settling, recovery) ends at the next event of either kind.
   const std::vector<double> events = s.reference.event_times();
+  std::vector<double> boundaries = events;
+  for (const channels::Profile2* p : {&s.channels.actuator_fault_nm, &s.channels.sensor_fault_rad,
+                                      &s.channels.disturbance_nm, &s.channels.input_delay_s,
+                                      &s.channels.output_delay_s})
+    for (const auto& q : *p)
+      if (!q.is_zero() && q.onset_s > 0.0) boundaries.push_back(q.onset_s);
+  std::sort(boundaries.begin(), boundaries.end());
   auto next_event_after = [&](double t) {
-    for (double e : events)
+    for (double e : boundaries)
       if (e > t + 0.5 * dt) return e;
     return s.sim.duration_s;
   };

@@ -64,7 +64,8 @@ SimResult simulate(const Scenario& s) {
 
   const std::vector<double> events = s.reference.event_times();
   std::size_t next_event = 0;
-  Vec2 u_s_prev = Vec2::Zero();
+  Vec2 u_obs_prev = Vec2::Zero();  // the actuator signal of step k−1 the observer is driven with
+  const bool observer_applied = s.observer.input == observer::ObserverInputSource::kApplied;
 
   for (long k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * dt;
@@ -87,7 +88,7 @@ SimResult simulate(const Scenario& s) {
     in.y_rad = y;
     observer::ObserverOutput o;
     if (use_observer) {
-      o = obs.step({t, y, u_s_prev}, k == 0 ? 0.0 : dt);
+      o = obs.step({t, y, u_obs_prev}, k == 0 ? 0.0 : dt);
       in.xi_hat = o.xi_hat;
       in.fs_hat = o.fs_hat;
       in.fa_hat = o.fa_hat;
@@ -129,7 +130,7 @@ SimResult simulate(const Scenario& s) {
     if (!plant.theta_rad().allFinite() || !plant.theta_dot_rad_s().allFinite() ||
         plant.theta_rad().cwiseAbs().maxCoeff() > 4.0 * M_PI)
       diverged(k, t, "plant state (|θ| beyond 4π or NaN)");
-    u_s_prev = c.u_s_nm;
+    u_obs_prev = observer_applied ? actuator.delayed_saturated(t) : c.u_s_nm;
   }
 
   SimResult result{std::move(trace), {}};

@@ -4,7 +4,7 @@
 //
 // Per control step k (t_k = k·dt):
 //   1. y_k = θ(t_k − h(t_k)) + f_s(t_k)                      (sensor channel)
-//   2. ξ̂_k = observer.step(y_k, u_s,k−1)                      (ptftc only)
+//   2. ξ̂_k = observer.step(y_k, u_s,k−1 or u_τ(t_k−1))         (ptftc only; observer.input)
 //   3. u_k = controller.step(r(t_k), ξ̂_k or y_k)
 //   4. push u_k into the actuator channel; integrate the plant over
 //      [t_k, t_k + dt] with F(t) = sat(u(t − τ(t))) + f_a(t) + ω(t)

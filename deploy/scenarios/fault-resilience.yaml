@@ -1,0 +1,161 @@
+# Section 4.4 (Figs. 11-13) with the retuned parameters of 4.5: actuator fault (87) and input delay (88) from t = 20 s, sensor fault (89) from t = 35 s.
+#
+# Every key is written out; each comment gives the value's provenance:
+#   "paper ..."  printed in the paper (table / equation / section),
+#   "derived"    computed from a printed value,
+#   "chosen"     not given by the paper; the reason is in docs/parameters.md.
+#
+# Run:  ptsurg sim deploy/scenarios/fault-resilience.yaml --out out/fault-resilience
+#       ptsurg compare deploy/scenarios/fault-resilience.yaml --out out/fault-resilience-compare
+
+name: fault-resilience
+description: "Section 4.4/4.5: f_a (87) and tau (88) from 20 s, f_s (89) from 35 s"
+
+sim:
+  duration_s: 50.0        # chosen: 15 s after the sensor fault
+  dt_s: 0.001             # chosen: 1 kHz control period
+  plant_substeps: 4       # chosen: RK4 substeps (ω·h = 0.14 for the 548 rad/s bending mode)
+
+robot:                    # two-segment PCC robot, paper Table 1
+  segment_length_m: [0.15, 0.15]    # derived: Table 1 l = 0.3 m split equally over l1, l2
+  disks_per_segment: 5              # chosen (paper gives no disk count)
+  disk_mass_kg: 0.01                # paper Table 1 (m)
+  disk_inertia_kgm2: 3.06e-7        # paper Table 1 (I_xixi, read as kg·m², docs/model.md)
+  youngs_modulus_pa: 2.1e11         # paper Table 1 (E)
+  area_moment_m4: 3.97e-12          # paper Table 1 (I_b)
+  gravity_mps2: 9.81                # paper Table 1 (g)
+  gravity_direction: [-1.0, 0.0]    # chosen: base horizontal, gravity across it in the bending plane
+  damping_nms_per_rad: [0.01, 0.01] # chosen: sheath friction / material damping (ζ ≈ 0.25 slow mode)
+
+uncertainty:              # true plant = nominal model scaled (paper: "parametric uncertainties")
+  mass_scale: 1.0         # chosen (docs/parameters.md: static mismatch is indistinguishable from a sensor bias)
+  stiffness_scale: 1.0    # chosen (idem)
+  damping_scale: 1.5      # chosen: the plant is 50 % more damped than the model
+
+initial_theta_rad: [0.0, 0.0]        # chosen: straight robot
+initial_theta_dot_rad_s: [0.0, 0.0]  # chosen: at rest
+
+reference:
+  kind: steps                             # chosen: paper 4.5's "more complex reference" is not printed
+  steps:
+    - {t_s: 0.0,  value_rad: [0.39269908169872414, 0.39269908169872414]}  # chosen: pi/8
+    - {t_s: 10.0, value_rad: [0.7853981633974483, 0.7853981633974483]}    # chosen: pi/4, settled before the faults
+  sinusoid:
+    - {onset_s: 0.0, until_s: .inf, offset: 0.0, amplitude: 0.0, freq_rad_s: 0.0, phase_rad: 0.0}
+    - {onset_s: 0.0, until_s: .inf, offset: 0.0, amplitude: 0.0, freq_rad_s: 0.0, phase_rad: 0.0}
+
+# Channels of eq. (9): p(t) = offset + amplitude*sin(freq*t + phase) for onset <= t < until.
+channels:
+  u_max_nm: [12.0, 12.0]  # chosen: saturation; holding pi/2 needs 8.7 N·m (docs/parameters.md)
+  actuator_fault_nm:      # f_a, generalised force (docs/parameters.md)
+    - {onset_s: 20.0, until_s: .inf, offset: 0.20943951023931953, amplitude: 0.10471975511965977, freq_rad_s: 3.0, phase_rad: 1.5707963267948966}  # paper eq. (87): pi/15 + pi/30 cos(3t), t >= 20 s
+    - {onset_s: 20.0, until_s: .inf, offset: 0.20943951023931953, amplitude: 0.10471975511965977, freq_rad_s: 3.0, phase_rad: 1.5707963267948966}
+  sensor_fault_rad:       # f_s
+    - {onset_s: 35.0, until_s: .inf, offset: 0.0, amplitude: 0.10471975511965977, freq_rad_s: 1.5707963267948966, phase_rad: 0.0}  # paper eq. (89): pi/30 sin(0.5 pi t), t >= 35 s, S_fs = ones(2,1)
+    - {onset_s: 35.0, until_s: .inf, offset: 0.0, amplitude: 0.10471975511965977, freq_rad_s: 1.5707963267948966, phase_rad: 0.0}
+  input_delay_s:          # tau(t)
+    - {onset_s: 20.0, until_s: .inf, offset: 0.2, amplitude: 0.15, freq_rad_s: 0.5, phase_rad: 0.0}  # paper eq. (88): 0.2 + 0.15 sin(0.5 t), introduced with f_a (4.4)
+    - {onset_s: 20.0, until_s: .inf, offset: 0.2, amplitude: 0.15, freq_rad_s: 0.5, phase_rad: 0.0}
+  output_delay_s:         # h(t)
+    - {onset_s: 0.0, until_s: .inf, offset: 0.001, amplitude: 0.0, freq_rad_s: 0.0, phase_rad: 0.0}  # chosen: 1 ms sensor delay
+    - {onset_s: 0.0, until_s: .inf, offset: 0.001, amplitude: 0.0, freq_rad_s: 0.0, phase_rad: 0.0}
+  disturbance_nm:         # omega(t)
+    - {onset_s: 0.0, until_s: .inf, offset: 0.0, amplitude: 0.0, freq_rad_s: 0.0, phase_rad: 0.0}  # paper 4.4 names no disturbance
+    - {onset_s: 0.0, until_s: .inf, offset: 0.0, amplitude: 0.0, freq_rad_s: 0.0, phase_rad: 0.0}
+
+observer:                 # prescribed-time descriptor observer, eqs. (31)-(47)
+  timebase:               # rho_o of (29)
+    tp_s: 0.2             # paper 4.5 (retuned T_p)
+    k_rho: 1.5        # paper 4.5 (retuned k_o)
+    exponent: 3.0         # paper Table 2 (g_o)
+    rho_max: 1000.0       # chosen: clip of rho_o (design.md)
+    after_window: release # chosen: rho_o back to k_o after T_p (docs/control-design.md)
+  y_gain: 0.05             # chosen: Y of J = [0; Y]
+  l_theta: 60.0           # chosen: L of A_L = H^-1(A - L S), condition (54) checked at start
+  l_omega: 1200.0         # chosen
+  l_fs: 60.0              # chosen
+  l_fa: 1000.0             # chosen: actuator-fault channel (docs/control-design.md)
+  pi_theta: 0.001         # paper Table 2 (Pi = 1e-3)
+  pi_omega: 0.001         # paper Table 2 (Pi = 1e-3)
+  pi_fs: 0.0              # chosen
+  gamma_l: 10.0          # paper 4.5 (Gamma_L)
+  rbf_centres: 20         # paper 4.5 (l)
+  rbf_width: 1.0          # chosen
+  rbf_span_rad: 1.6       # chosen
+  gamma_w: 5.0          # paper 4.5 (Gamma_w)
+  gamma_u: 1.0          # paper 4.5 (gamma_u)
+  gamma_omega: 1.0     # paper 4.5 (gamma_omega)
+  gamma_f: 1.0          # paper 4.5 (gamma_f)
+  gamma_eps: 0.001        # paper Table 2 (gamma_epsilon)
+  gamma_fs: 0.001         # paper Table 2 (gamma_fs)
+  q_u: 1.0                # chosen (Q_i = q I; Appendix F's Q_i are LMI solutions)
+  q_omega: 1.0            # chosen
+  q_f: 1.0                # chosen
+  q_eps: 1.0              # chosen
+  q_fs: 1.0               # chosen
+  boundary_layer_rad: 0.001  # chosen: sign(s) -> sat(s/eps)
+  nominal_model: true     # chosen: drift uses the nominal model
+  input: applied        # chosen: u_tau as reported by the drive (docs/control-design.md)
+
+controller:
+  kind: ptftc             # the proposed controller; `ptsurg compare` also runs smc and pid
+  ptftc:                  # composite-DNN prescribed-time controller, eqs. (56)-(79)
+    timebase:             # rho of (29) for the controller
+      tp_s: 0.2           # paper 4.5 (retuned T_p)
+      k_rho: 1.0          # chosen: 4.5's k = 5 is unstable with tau up to 0.35 s
+      exponent: 3.0       # paper Table 2 (g)
+      rho_max: 1.0        # chosen: clip of rho (no gain growth under a 0.35 s delay, docs/control-design.md)
+      after_window: hold  # chosen
+    a_m:                  # paper eq. (86), A_m, as printed (rows 5-6 carry K_I)
+      - [0, 0, 1, 0, 0, 0]
+      - [0, 0, 0, 1, 0, 0]
+      - [-18.27, -3.44e-16, -11.68, -7.03e-16, -10, -4.19]
+      - [-3.69e-16, -18.27, -1.58, -11.68, -3.29e-16, -10]
+      - [1.0, 0, 0, 0, 0, 0]
+      - [0, 1.0, 0, 0, 0, 0]
+    a_r:                  # paper Appendix F, A_r, as printed
+      - [0, 0, 1, 0, 0, 0]
+      - [0, 0, 0, 1, 0, 0]
+      - [-6.3333, -5.4499e-16, -4.76094, 2.6892e-16, -3.1622, -3.5162e-16]
+      - [-7.3949e-17, -6.3333, -7.7151e-17, -4.7609, 6.7525e-18, -3.1622]
+      - [1.0, 0, 0, 0, 0, 0]
+      - [0, 1.0, 0, 0, 0, 0]
+    k_i: 1.0              # chosen: 4.5 retunes K_I = 12, which makes eq. (86)'s A_m unstable (docs/parameters.md)
+    pt_form: linear       # -rho K_r z as printed in (77)
+    reference_model: setpoint  # chosen (docs/control-design.md)
+    dnn:
+      layers: [7, 15, 15, 15, 15, 2]  # paper 4.5 (expanded network)
+      activations: [tanh, tanh, tanh, logistic, linear]  # chosen: 4.5 names no activations; 4.1's pattern
+      init_weight_scale: 0.1   # chosen
+      seed: 1234               # chosen (fixed)
+      gamma: 50.0               # paper 4.5 (Gamma_theta_j)
+      sigma: 1.0               # paper Table 2 (sigma_theta_j)
+    m_gain:               # paper Appendix F (script M)
+      - [-0.3373, -0.3444]
+      - [-0.3444, -0.3381]
+    k_delta: 1.0          # paper Table 2 (K_Delta)
+    gamma_delta: 1.0      # paper Table 2 (Gamma_Delta)
+    sigma_delta: 1.0      # paper Table 2 (sigma_Delta)
+    alpha6: 1.0           # paper Table 2 (alpha_6)
+    delta_min: 1.0e-6     # chosen: guard of (78) at |Delta| -> 0
+    nominal_feedforward: true  # chosen: M(θ̂)(v + r̈) + C θ̂̇ + K(r) + D θ̂̇
+    compensate_actuator_fault: true  # chosen: subtract the observer's f_a estimate from u
+  smc:                    # baseline: boundary-layer sliding mode (stands in for [38])
+    lambda: 40.0          # chosen: best fault-free step (docs/control-design.md)
+    eta: 200.0            # chosen: idem
+    phi: 2.0              # chosen: idem
+    velocity_cutoff_hz: 20.0  # chosen
+    nominal_feedforward: true # chosen: same nominal load as ptftc
+  pid:                    # baseline: PID, inertia-scaled, filtered derivative, anti-windup
+    kp: 900.0             # chosen: best fault-free step (docs/control-design.md)
+    ki: 1000.0            # chosen: idem
+    kd: 80.0              # chosen: idem
+    velocity_cutoff_hz: 20.0  # chosen
+    nominal_feedforward: true # chosen: same nominal load as ptftc
+
+metrics:
+  settling_fraction: 0.02     # chosen: 2 % band
+  settling_floor_rad: 0.005   # chosen
+  recovery_band_rad: 0.02     # chosen: ≈ 3 mm at the tip (docs/parameters.md)
+  transient_s: 1.0            # chosen
+  pt_error_bound_rad: 0.02    # chosen
