@@ -1,0 +1,133 @@
+// `ptsurg`: the command line of the continuum-robot control service.
+//
+// Exit codes: 0 success, 1 unexpected failure (e.g. a write error), 2 bad input
+// (command line, scenario file, --set, --out), 3 the simulation diverged.
+// Every error is one line on stderr starting with "ptsurg: error: ".
+
+#include "cli/commands.hpp"
+#include "cli/staged_output.hpp"
+#include "config/scenario_loader.hpp"
+#include "core/common.hpp"
+#include "core/sim/simulator.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <string>
+
+namespace {
+
+constexpr int kExitFailure = 1;
+constexpr int kExitBadInput = 2;
+constexpr int kExitDiverged = 3;
+
+/// One line: newlines of a multi-line message become "; ".
+std::string one_line(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  std::string out;
+  for (char c : s) {
+    if (c == '\n')
+      out += "; ";
+    else
+      out += c;
+  }
+  return out;
+}
+
+int fail(int code, const std::string& message) {
+  std::fprintf(stderr, "ptsurg: error: %s\n", one_line(message).c_str());
+  return code;
+}
+
+const char* const kOutputHelp =
+    "Output directory to create. Its parent must be an existing, writable directory; DIR must "
+    "not exist unless --force is given. Everything is written into a hidden staging directory "
+    "beside DIR and moved into place only when the run succeeds: on any error DIR is left "
+    "untouched.";
+
+void add_run_options(CLI::App& cmd, ptsurg::cli::RunOptions& o) {
+  cmd.add_option("scenario", o.scenario_file, "Scenario file (YAML), e.g. deploy/scenarios/step.yaml")
+      ->required()
+      ->type_name("SCENARIO");
+  cmd.add_option("--set", o.overrides,
+                 "Override one scenario key, path.to.key=VALUE (VALUE is YAML: 0.2, smc, [5, 5], "
+                 "{tp_s: 0.2}); list entries as key[i] or key.i; repeatable, applied in order")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  cmd.add_option("--out", o.out_dir, kOutputHelp)->required()->type_name("DIR");
+  cmd.add_flag("--force", o.force,
+               "Replace an existing DIR: atomically, and only after the run succeeded. DIR must be "
+               "empty or an earlier ptsurg output (holding metrics.json or comparison.json)");
+  cmd.add_flag_callback(
+      "--no-plots", [&o] { o.plots = false; }, "Do not draw the PNG plots (plots.gp is still written)");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "ptsurg - prescribed-time fault-tolerant control of a two-segment tendon-driven continuum "
+      "robot.\nExit codes: 0 ok, 1 unexpected failure, 2 bad input, 3 simulation diverged.",
+      "ptsurg"};
+  app.set_version_flag("--version", std::string("ptsurg ") + PTSURG_VERSION);
+  app.require_subcommand(1);
+
+  ptsurg::cli::RunOptions sim_opts, compare_opts;
+  std::string controller;
+
+  CLI::App* sim = app.add_subcommand(
+      "sim",
+      "Run one closed-loop simulation; write DIR/trace.csv, metrics.json, scenario.yaml and the "
+      "PNG plots (tracking, error, control, states, sensor_fault).");
+  add_run_options(*sim, sim_opts);
+  sim->add_option("--controller", controller,
+                  "Controller to run: ptftc, smc or pid (default: the scenario's controller.kind)")
+      ->type_name("NAME");
+
+  CLI::App* compare = app.add_subcommand(
+      "compare",
+      "Run ptftc, smc and pid on identical conditions; write DIR/<controller>/..., "
+      "DIR/comparison.json and comparison plots; print a side-by-side table.");
+  add_run_options(*compare, compare_opts);
+
+  // CLI11 reports an unknown subcommand as "A subcommand is required": name it.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+      known = known || sub->check_name(argv[1]);
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known)
+      return fail(kExitBadInput,
+                  fmt::format("unknown command '{}' (allowed: {}; see ptsurg --help)", argv[1], names));
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {  // --help, --version
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return fail(kExitBadInput, fmt::format("{} (see ptsurg --help)", e.what()));
+  }
+
+  try {
+    if (sim->parsed()) {
+      if (!controller.empty() || sim->count("--controller") > 0) sim_opts.controller = controller;
+      return ptsurg::cli::run_sim(sim_opts);
+    }
+    return ptsurg::cli::run_compare(compare_opts);
+  } catch (const ptsurg::cli::UsageError& e) {
+    return fail(kExitBadInput, e.what());
+  } catch (const ptsurg::config::ScenarioError& e) {
+    return fail(kExitBadInput, e.what());
+  } catch (const ptsurg::core::ConfigError& e) {  // a block rejected its config at construction
+    const auto& file = sim->parsed() ? sim_opts.scenario_file : compare_opts.scenario_file;
+    return fail(kExitBadInput, fmt::format("{}: {}", file, e.what()));
+  } catch (const ptsurg::core::sim::SimulationDiverged& e) {
+    return fail(kExitDiverged, fmt::format("simulation diverged: {}", e.what()));
+  } catch (const std::exception& e) {
+    return fail(kExitFailure, e.what());
+  }
+}
