@@ -126,13 +126,17 @@ ls -A "$TMP" | grep -q 'ptsurg-' && fail force "staging directory left behind: $
 
 # --- gnuplot missing: one warning line, csv and json still written ------------------
 NOPLOT="$TMP/noplot"
-env PATH=/nonexistent "$PTSURG" sim "$SCENARIO" --set sim.duration_s=0.2 --out "$NOPLOT" >/dev/null 2>"$TMP/stderr"
+# (also a scenario name that needs JSON escaping: quote, backslash, tab, non-ASCII)
+env PATH=/nonexistent "$PTSURG" sim "$SCENARIO" --set sim.duration_s=0.2 --set 'name="q\"b\\s\tt θ"' \
+  --out "$NOPLOT" >/dev/null 2>"$TMP/stderr"
 rc=$?
 [ "$rc" -eq 0 ] || fail no-gnuplot "exit code $rc"
 [ "$(wc -l <"$TMP/stderr")" -eq 1 ] && grep -q '^ptsurg: warning: gnuplot not found' "$TMP/stderr" ||
   fail no-gnuplot "expected one warning line, got: $(cat "$TMP/stderr")"
 [ -s "$NOPLOT/trace.csv" ] && [ -s "$NOPLOT/metrics.json" ] || fail no-gnuplot "csv/json not written"
 ls "$NOPLOT"/*.png >/dev/null 2>&1 && fail no-gnuplot "PNG files written without gnuplot"
+python3 -c 'import json,sys; sys.exit(json.load(open(sys.argv[1]))["scenario"] != "q\"b\\s\tt θ")' \
+  "$NOPLOT/metrics.json" || fail json-escaping "scenario name did not survive JSON escaping"
 
 # --- divergence: exit 3, one line, no output ------------------------------------------
 DIV="$TMP/diverged"
