@@ -268,7 +268,7 @@ TEST_CASE("the loader's enum names agree with core's", "[config]") {
   }
 }
 
-TEST_CASE("--set overrides change the value", "[config]") {
+TEST_CASE("overrides (--set) change the value", "[config]") {
   const std::string f = kStep.string();
   const Scenario base = load_scenario(f);
   SECTION("scalar") {
