@@ -45,7 +45,8 @@ RunProvenance provenance(const RunOptions& o) {
   return p;
 }
 
-/// simulate() timed with the wall clock (core reads no clock).
+/// simulate() timed with the wall clock (core reads no clock); the time includes
+/// the metrics computation that simulate() ends with.
 core::sim::SimResult timed_simulation(const core::sim::Scenario& scenario) {
   const auto t0 = std::chrono::steady_clock::now();
   core::sim::SimResult result = core::sim::simulate(scenario);

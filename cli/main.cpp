@@ -82,7 +82,8 @@ int main(int argc, char** argv) {
       "PNG plots (tracking, error, control, states, sensor_fault).");
   add_run_options(*sim, sim_opts);
   sim->add_option("--controller", controller,
-                  "Controller to run: ptftc, smc or pid (default: the scenario's controller.kind)")
+                  "Controller to run: ptftc, smc or pid (default: the scenario's controller.kind; "
+                  "applied after every --set)")
       ->type_name("NAME");
 
   CLI::App* compare = app.add_subcommand(
