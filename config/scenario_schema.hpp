@@ -195,6 +195,7 @@ void describe(V& v, core::observer::ObserverConfig& s) {
   v.field("boundary_layer_rad", s.boundary_layer_rad);
   v.field("nominal_model", s.nominal_model);
   v.field("input", s.input);
+  v.field("healthy_sensor_in_window", s.healthy_sensor_in_window);
 }
 
 template <class V>

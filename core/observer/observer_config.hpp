@@ -38,6 +38,10 @@ struct ObserverConfig {
   /// false keeps only the double integrator Λ of (8) and leaves ϖ to the RBFNN.
   bool nominal_model = true;
   ObserverInputSource input = ObserverInputSource::kCommanded;
+  /// Inside a prescribed-time window [t0, t0 + T_p) the sensor is presumed healthy:
+  /// ξ̂_fs is held at 0 and f̂_a is frozen, so the residual is the state error and the
+  /// ρ_o-scaled injection converges the state (docs/control-design.md).
+  bool healthy_sensor_in_window = true;
 
   void validate(const std::string& prefix = "observer") const;
 };

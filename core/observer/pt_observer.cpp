@@ -119,16 +119,18 @@ PtObserver::PtObserver(const ObserverConfig& config, const model::RobotParams& n
 
 void PtObserver::reset(double t0_s, const Vec2& y0_rad, const Vec4& xi_hat0) {
   tbg_.restart(t0_s);
-  // ξ̂ = π̂ + [0; y] with ξ̂_fs(0) = y0 − θ̂0  ⇒  π̂_fs(0) = −θ̂0.
+  // ξ̂ = π̂ + [0; y] with ξ̂_fs(0) = 0 (the sensor is presumed healthy at start, so an
+  // initial discrepancy shows in the residual and is corrected within T_p)  ⇒  π̂_fs(0) = −y0.
   pi_hat_.head<4>() = xi_hat0;
-  pi_hat_.tail<2>() = -xi_hat0.head<2>();
+  pi_hat_.tail<2>() = -y0_rad;
   l_hat_ = l_;
   w_hat_.setZero();
   rho_hat_.fill(0.0);
   fa_hat_.setZero();
   out_ = ObserverOutput{};
   out_.xi_hat = xi_hat0;
-  out_.fs_hat = y0_rad - xi_hat0.head<2>();
+  out_.fs_hat.setZero();
+  out_.e_y = y0_rad - xi_hat0.head<2>();
   out_.rho_o = tbg_.rho(t0_s);
 }
 
@@ -181,7 +183,7 @@ const ObserverOutput& PtObserver::step(const ObserverInput& in, double dt_s) {
     rbf_features(xi0, u_s);
     const Vec6 w_phi = w_hat_.transpose() * phi_;
     const Vec6 constant = g1_ * (v1 + v2 + v3) + m_bar_ * v4 + h_inv_ * (v_eps + (l_hat_ - l_) * y) + w_phi;
-    const Mat62 l_eff = l_ + rho_o * pi_;
+    const Mat62 pi_rho = rho_o * pi_;
 
     // π̂' of (33), integrated with RK4 over the step (y and u_s held): the
     // nominal model has a stiff second mode that explicit Euler would not damp.
@@ -189,25 +191,38 @@ const ObserverOutput& PtObserver::step(const ObserverInput& in, double dt_s) {
       Vec6 xi = p;
       xi.tail<2>() += y;
       const Vec2 s = sbar(xi) - y;
-      return Vec6(h_inv_ * (drift(xi, u_s + fa_hat_) - l_eff * s) + constant);
+      return Vec6(h_inv_ * (drift(xi, u_s + fa_hat_) - l_ * s) - pi_rho * s + constant);
     };
     const Vec6 k1 = deriv(pi_hat_);
     const Vec6 k2 = deriv(pi_hat_ + 0.5 * dt_s * k1);
     const Vec6 k3 = deriv(pi_hat_ + 0.5 * dt_s * k2);
     const Vec6 k4 = deriv(pi_hat_ + dt_s * k3);
     pi_hat_ += dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    const bool hold_faults = config_.healthy_sensor_in_window && tbg_.in_window(in.t_s);
+    if (hold_faults) pi_hat_.tail<2>() = -y;  // ξ̂_fs = 0
 
-    // Adaptive laws (41)–(47), explicit Euler (slow compared with π̂).
+    // Adaptive laws (41)–(47): x' = γ(drive − ρ_o x) each, integrated exactly over the
+    // step with drive held (x⁺ = a x + (1 − a) drive/ρ_o, a = e^{−γρ_o dt}); explicit Euler
+    // would diverge once γ ρ_o dt > 2, which the retuned gains of section 4.5 reach.
+    auto decay = [&](double gamma) { return std::exp(-gamma * rho_o * dt_s); };
+    auto gain = [&](double gamma, double a) {  // (1 − a)/ρ_o, → γ dt as ρ_o → 0
+      return rho_o > 0.0 ? (1.0 - a) / rho_o : gamma * dt_s;
+    };
     const double gammas[5] = {config_.gamma_u, config_.gamma_omega, config_.gamma_f,
                               config_.gamma_eps, config_.gamma_fs};
     const double drive[5] = {(config_.q_u * s0).lpNorm<1>(), (config_.q_omega * s0).lpNorm<1>(),
                              (config_.q_f * s0).lpNorm<1>(), qe_s.lpNorm<1>(),
                              (config_.q_fs * s0).lpNorm<1>()};
-    for (int i = 0; i < 5; ++i)
-      rho_hat_[i] = std::max(0.0, rho_hat_[i] + dt_s * gammas[i] * (drive[i] - rho_o * rho_hat_[i]));
-    fa_hat_ -= dt_s * config_.l_fa * s0;
-    l_hat_ += dt_s * config_.gamma_l * (-(q_y_ * s0) * y.transpose() - rho_o * (l_hat_ - l_));
-    w_hat_ += dt_s * config_.gamma_w * (-phi_ * (q_w_ * s0).transpose() - rho_o * w_hat_);
+    for (int i = 0; i < 5; ++i) {
+      const double a = decay(gammas[i]);
+      rho_hat_[i] = std::max(0.0, a * rho_hat_[i] + gain(gammas[i], a) * drive[i]);
+    }
+    const double al = decay(config_.gamma_l);
+    l_hat_ = l_ + al * (l_hat_ - l_) - gain(config_.gamma_l, al) * ((q_y_ * s0) * y.transpose());
+    const double aw = decay(config_.gamma_w);
+    w_hat_ *= aw;
+    w_hat_.noalias() -= gain(config_.gamma_w, aw) * (phi_ * (q_w_ * s0).transpose());
+    if (!hold_faults) fa_hat_ -= dt_s * config_.l_fa * s0;
   }
 
   Vec6 xi = pi_hat_;

@@ -6,7 +6,8 @@
 // With J = [0; Y], H = E + J S̄ and π = ξ̄ − H⁻¹J y (= [θ; θ̇; −θ]), the observer is
 //
 //   π̂' = H⁻¹ [ f₀(ξ̂, u_s); −ξ̂_fs ]                       Ā ξ̂ + Ḡ₁u_s + Ḡ_ϖ ϖ(ξ̂)   (33)
-//        − H⁻¹ (L + ρ_o Π) (S̄ξ̂ − y) + H⁻¹ (L̂ − L) y      output injection, L̂ of (46)
+//        − H⁻¹ L (S̄ξ̂ − y) + H⁻¹ (L̂ − L) y                 output injection, L̂ of (46)
+//        − ρ_o Π (S̄ξ̂ − y)                                   prescribed-time term (−ρ_oΠξ̂ of (33))
 //        + Ḡ₁ (v₁ + v₂ + v₃) + H⁻¹ v_ε + M̄ v₄              compensation terms (36)–(40)
 //        + Ŵᵀ Φ(ξ̂, u_s)                                    RBFNN (16), (47)
 //   f̂_a' = −l_fa (S̄ξ̂ − y)       (f̂_a enters f₀ beside u_s: the actuator-fault channel)
@@ -60,7 +61,7 @@ class PtObserver {
   /// (throws ConfigError on key "observer.l_theta").
   PtObserver(const ObserverConfig& config, const model::RobotParams& nominal);
 
-  /// Starts at t0 with ξ̂(0) = [θ̂0; θ̂̇0; y0 − θ̂0] and restarts ρ_o at t0.
+  /// Starts at t0 with ξ̂(0) = [θ̂0; θ̂̇0; 0] (healthy-sensor prior) and restarts ρ_o at t0.
   void reset(double t0_s, const Vec2& y0_rad, const Vec4& xi_hat0);
   /// Restarts the time-base generator at an event.
   void restart_timebase(double t0_s) { tbg_.restart(t0_s); }

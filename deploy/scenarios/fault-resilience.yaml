@@ -96,6 +96,7 @@ observer:                 # prescribed-time descriptor observer, eqs. (31)-(47)
   boundary_layer_rad: 0.001  # chosen: sign(s) -> sat(s/eps)
   nominal_model: true     # chosen: drift uses the nominal model
   input: applied        # chosen: u_tau as reported by the drive (docs/control-design.md)
+  healthy_sensor_in_window: true  # chosen: hold f_s = 0, freeze f_a during [t0, t0 + T_p) (docs/control-design.md)
 
 controller:
   kind: ptftc             # the proposed controller; `ptsurg compare` also runs smc and pid

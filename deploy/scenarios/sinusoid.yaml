@@ -95,6 +95,7 @@ observer:                 # prescribed-time descriptor observer, eqs. (31)-(47)
   boundary_layer_rad: 0.001  # chosen: sign(s) -> sat(s/eps)
   nominal_model: true     # chosen: drift uses the nominal model
   input: commanded        # paper (33): u_s, the delay being unknown
+  healthy_sensor_in_window: true  # chosen: hold f_s = 0, freeze f_a during [t0, t0 + T_p) (docs/control-design.md)
 
 controller:
   kind: ptftc             # the proposed controller; `ptsurg compare` also runs smc and pid
