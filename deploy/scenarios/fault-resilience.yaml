@@ -75,8 +75,8 @@ observer:                 # prescribed-time descriptor observer, eqs. (31)-(47)
   l_omega: 1200.0         # chosen
   l_fs: 60.0              # chosen
   l_fa: 1000.0             # chosen: actuator-fault channel (docs/control-design.md)
-  pi_theta: 0.001         # paper Table 2 (Pi = 1e-3)
-  pi_omega: 0.001         # paper Table 2 (Pi = 1e-3)
+  pi_theta: 1.0         # chosen: Pi of Table 2 is too weak for T_p = 0.2 s (docs/parameters.md)
+  pi_omega: 100.0         # chosen: Pi of Table 2 is too weak for T_p = 0.2 s (docs/parameters.md)
   pi_fs: 0.0              # chosen
   gamma_l: 10.0          # paper 4.5 (Gamma_L)
   rbf_centres: 20         # paper 4.5 (l)

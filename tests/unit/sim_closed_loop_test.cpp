@@ -1,0 +1,130 @@
+// Closed loop on the scenario files: the proposed controller against the SMC and PID
+// baselines on identical conditions (faults, delays, saturation, disturbance acting).
+
+#include "config/scenario_loader.hpp"
+#include "core/sim/simulator.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <map>
+
+using namespace ptsurg::core;
+
+namespace {
+
+sim::Scenario load(const std::string& name, controller::ControllerKind kind) {
+  sim::Scenario s =
+      ptsurg::config::load_scenario(std::string(PTSURG_SOURCE_DIR) + "/deploy/scenarios/" + name, {});
+  s.controller = kind;
+  return s;
+}
+
+// Runs are deterministic; share them between test cases.
+const sim::SimResult& run(const std::string& name, controller::ControllerKind kind) {
+  static std::map<std::pair<std::string, int>, sim::SimResult> cache;
+  const auto key = std::make_pair(name, static_cast<int>(kind));
+  auto it = cache.find(key);
+  if (it == cache.end()) it = cache.emplace(key, sim::simulate(load(name, kind))).first;
+  return it->second;
+}
+
+const sim::EventSettling& event_at(const sim::Metrics& m, double t_s) {
+  for (const auto& e : m.settling_per_event)
+    if (std::abs(e.t_s - t_s) < 1e-9) return e;
+  FAIL("no reference step at t = " << t_s);
+  throw std::logic_error("unreachable");
+}
+
+}  // namespace
+
+TEST_CASE("step: the proposed controller settles within 0.5 s of the steps at 10 s and 20 s") {
+  const sim::Metrics& m = run("step.yaml", controller::ControllerKind::kPtftc).metrics;
+  for (double t : {10.0, 20.0}) {
+    const auto& e = event_at(m, t);
+    INFO("step at " << t << " s settles in " << e.settling_time_s << " s");
+    CHECK(e.settled);
+    CHECK(e.settling_time_s < 0.5);
+  }
+}
+
+TEST_CASE("step: at least 5x faster than the SMC baseline, with lower control effort") {
+  const sim::Metrics& p = run("step.yaml", controller::ControllerKind::kPtftc).metrics;
+  const sim::Metrics& smc = run("step.yaml", controller::ControllerKind::kSmc).metrics;
+  INFO("settling ptftc " << p.settling_max_s << " s, smc " << smc.settling_max_s << " s");
+  CHECK(smc.settling_max_s >= 5.0 * p.settling_max_s);
+  INFO("∫u² ptftc " << p.integral_u2 << ", smc " << smc.integral_u2);
+  CHECK(p.integral_u2 < smc.integral_u2);
+  CHECK(p.effort_rms(0) < smc.effort_rms(0));
+  CHECK(p.effort_rms(1) < smc.effort_rms(1));
+}
+
+TEST_CASE("step: the baselines, fed the faulty measurement, do not settle under the sensor fault") {
+  for (auto kind : {controller::ControllerKind::kSmc, controller::ControllerKind::kPid}) {
+    const sim::Metrics& m = run("step.yaml", kind).metrics;
+    INFO(m.controller);
+    const auto& e = event_at(m, 10.0);
+    CHECK_FALSE((e.settled && e.settling_time_s < 1.0));
+  }
+}
+
+TEST_CASE("fault-resilience: the actuator fault at 20 s is compensated and the loop stays bounded") {
+  const sim::SimResult& r = run("fault-resilience.yaml", controller::ControllerKind::kPtftc);
+  const auto t = r.trace.series("t_s");
+  const auto e1 = r.trace.series("e_1"), e2 = r.trace.series("e_2");
+  const auto fa = r.trace.series("f_a_1"), fa_hat = r.trace.series("fa_hat_1");
+  double max_err = 0.0, sum_fa = 0.0, sum_dfa = 0.0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] >= 20.3 && t[i] < 35.0) {
+      max_err = std::max({max_err, std::abs(e1[i]), std::abs(e2[i])});
+      sum_fa += fa[i] * fa[i];
+      sum_dfa += (fa_hat[i] - fa[i]) * (fa_hat[i] - fa[i]);
+    }
+  }
+  INFO("max |θ − r| on [20.3, 35) s = " << max_err << " rad; f̂_a RMS error / f_a RMS = "
+                                         << std::sqrt(sum_dfa / sum_fa));
+  // The uncompensated fault would bend each joint by up to f_a/k = 0.314/5.56 = 0.056 rad.
+  CHECK(max_err < 0.035);
+  CHECK(std::sqrt(sum_dfa / sum_fa) < 0.35);
+  // Both baselines, tuned for the fault-free step, lose stability under eq. (88)'s delay.
+  for (auto kind : {controller::ControllerKind::kSmc, controller::ControllerKind::kPid}) {
+    const sim::Metrics& m = run("fault-resilience.yaml", kind).metrics;
+    INFO(m.controller << " tracking RMS " << m.tracking_rms_rad.transpose());
+    CHECK(m.tracking_rms_rad.maxCoeff() > 10.0 * r.metrics.tracking_rms_rad.maxCoeff());
+  }
+}
+
+TEST_CASE("no value in any trace is non-finite, for every scenario and controller") {
+  for (const char* name : {"step.yaml", "sinusoid.yaml", "fault-resilience.yaml"}) {
+    for (auto kind : {controller::ControllerKind::kPtftc, controller::ControllerKind::kSmc,
+                      controller::ControllerKind::kPid}) {
+      const sim::SimResult& r = run(name, kind);
+      INFO(name << " / " << controller::to_string(kind));
+      REQUIRE(r.trace.rows() == static_cast<std::size_t>(std::lround(r.metrics.duration_s / r.metrics.dt_s)));
+      bool finite = true;
+      for (std::size_t i = 0; i < r.trace.rows() && finite; ++i)
+        for (std::size_t j = 0; j < r.trace.cols(); ++j) finite = finite && std::isfinite(r.trace.at(i, j));
+      CHECK(finite);
+    }
+  }
+}
+
+TEST_CASE("sinusoid: the proposed controller tracks better than the SMC baseline") {
+  const sim::Metrics& p = run("sinusoid.yaml", controller::ControllerKind::kPtftc).metrics;
+  const sim::Metrics& smc = run("sinusoid.yaml", controller::ControllerKind::kSmc).metrics;
+  CHECK(p.tracking_max_abs_after_transient_rad.maxCoeff() <
+        0.5 * smc.tracking_max_abs_after_transient_rad.maxCoeff());
+  CHECK(p.sensor_fault_rms_error.maxCoeff() < 0.2 * M_PI / 30);
+}
+
+TEST_CASE("a numerical blow-up stops the run with a diagnostic") {
+  // Y = 0.02 makes the ξ_fs leak (1/Y) too fast for the observer's step: it diverges.
+  sim::Scenario s = load("fault-resilience.yaml", controller::ControllerKind::kPtftc);
+  s.observer.y_gain = 0.02;
+  try {
+    sim::simulate(s);
+    FAIL("an unstable loop ran to the end");
+  } catch (const sim::SimulationDiverged& e) {
+    CHECK(std::string(e.what()).find("at step") != std::string::npos);
+  }
+}

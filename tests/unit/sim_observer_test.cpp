@@ -1,0 +1,144 @@
+// The prescribed-time descriptor observer (eqs. 31–47) against the plant it observes:
+// convergence within T_p from initial errors spanning two orders of magnitude, the
+// sensor-fault estimate of eq. (89), and the numerical check of condition (54).
+
+#include "config/scenario_loader.hpp"
+#include "core/linalg.hpp"
+#include "core/observer/pt_observer.hpp"
+#include "core/sim/plant.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+using namespace ptsurg::core;
+
+namespace {
+
+sim::Scenario scenario(const std::string& name) {
+  return ptsurg::config::load_scenario(std::string(PTSURG_SOURCE_DIR) + "/deploy/scenarios/" + name, {});
+}
+
+struct Probe {
+  double error_at_tp = 0.0;   ///< ‖θ̂ − θ‖ at t0 + T_p
+  double initial_error = 0.0; ///< ‖θ̂ − θ‖ at t0
+  double fs_rms_error = 0.0;  ///< RMS of ξ̂_fs − ξ_fs after the fault onset + T_p
+  double fs_rms = 0.0;        ///< RMS of ξ_fs over the same window
+};
+
+// Open loop: the plant held near θ0 by its static load plus a small excitation, the
+// sensor channel of the scenario, the observer started with ξ̂(0) = [θ0 + e_θ; e_ω].
+Probe run(const sim::Scenario& s, const Vec2& e_theta, const Vec2& e_omega, double t_end_s,
+          const channels::ChannelsConfig& ch) {
+  const double dt = s.sim.dt_s;
+  const model::RobotModel model(s.plant_params());
+  sim::Plant plant(s.plant_params(), s.sim.plant_substeps);
+  const Vec2 th0(M_PI / 8, M_PI / 8);
+  plant.reset(th0, Vec2::Zero());
+  channels::ActuatorChannel actuator(ch, dt);
+  channels::SensorChannel sensor(ch, dt, th0);
+  observer::PtObserver obs(s.observer, s.robot);
+  const double tp = s.observer.timebase.tp_s;
+  const double fs_onset = ch.sensor_fault_rad[0].onset_s;
+  Probe p;
+  double sum_e2 = 0.0, sum_f2 = 0.0;
+  long n = 0;
+  const long steps = std::lround(t_end_s / dt);
+  for (long k = 0; k < steps; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    sensor.push_truth(t, plant.theta_rad());
+    const Vec2 y = sensor.measure(t);
+    const Vec2 u = model.potential_force(th0) + Vec2(0.05 * std::sin(3.0 * t), 0.02 * std::cos(2.0 * t));
+    if (k == 0) obs.reset(t, y, (Vec4() << th0 + e_theta, e_omega).finished());
+    const auto& o = obs.step({t, y, u}, k == 0 ? 0.0 : dt);
+    const double e = (o.xi_hat.head<2>() - plant.theta_rad()).norm();
+    if (k == 0) p.initial_error = e;
+    if (k == std::lround(tp / dt)) p.error_at_tp = e;
+    if (fs_onset > 0.0 && t >= fs_onset + tp) {
+      const Vec2 fs_true = y - plant.theta_rad();
+      sum_e2 += (o.fs_hat - fs_true).squaredNorm();
+      sum_f2 += fs_true.squaredNorm();
+      ++n;
+    }
+    actuator.push_command(t, u);
+    plant.advance(actuator, t, dt);
+  }
+  if (n > 0) {
+    p.fs_rms_error = std::sqrt(sum_e2 / static_cast<double>(n));
+    p.fs_rms = std::sqrt(sum_f2 / static_cast<double>(n));
+  }
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("observer converges within T_p from initial errors over two orders of magnitude") {
+  // Fault-free plant and sensor (no delays), each scenario's own observer gains.
+  constexpr double kTolRad = 1e-3;  // absolute: the same bound for every initial error
+  std::mt19937 rng(1234);
+  std::uniform_real_distribution<double> dir(-1.0, 1.0);
+  for (const char* name : {"step.yaml", "fault-resilience.yaml"}) {
+    sim::Scenario s = scenario(name);
+    s.uncertainty = sim::Uncertainty{};
+    const channels::ChannelsConfig healthy;  // no faults, delays or disturbance
+    for (double magnitude : {0.01, 0.1, 1.0}) {
+      for (int trial = 0; trial < 3; ++trial) {
+        const Vec2 e = magnitude * Vec2(dir(rng), dir(rng)).normalized();
+        const Vec2 eo = 10.0 * magnitude * Vec2(dir(rng), dir(rng));
+        const Probe p = run(s, e, eo, s.observer.timebase.tp_s + 0.05, healthy);
+        INFO(name << ": |e0| = " << p.initial_error << " rad, error at T_p = " << p.error_at_tp);
+        CHECK(p.initial_error == Approx(magnitude).epsilon(1e-9));
+        CHECK(p.error_at_tp < kTolRad);
+      }
+    }
+  }
+}
+
+TEST_CASE("without the healthy-sensor prior an initial error is mistaken for a sensor fault") {
+  // Cross-check of the choice in docs/control-design.md: the same start, but the
+  // observer may attribute the initial discrepancy to ξ_fs inside the window.
+  sim::Scenario s = scenario("step.yaml");
+  s.uncertainty = sim::Uncertainty{};
+  s.observer.healthy_sensor_in_window = false;
+  const Probe p = run(s, Vec2(1.0, 0.0), Vec2::Zero(), s.observer.timebase.tp_s + 0.05, {});
+  CHECK(p.error_at_tp > 0.01);
+}
+
+TEST_CASE("observer estimates the sensor fault of eq. (89) after T_p") {
+  sim::Scenario s = scenario("step.yaml");
+  channels::ChannelsConfig ch = s.channels;
+  ch.actuator_fault_nm = {};
+  ch.disturbance_nm = {};
+  for (auto& f : ch.sensor_fault_rad) f = {3.0, std::numeric_limits<double>::infinity(), 0.0, M_PI / 30, M_PI / 2, 0.0};
+  const Probe p = run(s, Vec2::Zero(), Vec2::Zero(), 15.0, ch);
+  INFO("RMS of ξ_fs = " << p.fs_rms << " rad, RMS estimation error = " << p.fs_rms_error << " rad");
+  REQUIRE(p.fs_rms > 0.05);
+  CHECK(p.fs_rms_error < 0.1 * p.fs_rms);
+}
+
+TEST_CASE("condition (54) is checked numerically and failing gains are refused") {
+  const sim::Scenario s = scenario("step.yaml");
+  const observer::LyapunovCheck ok = observer::PtObserver::check_gains(s.observer);
+  REQUIRE(ok.ok);
+  CHECK(ok.min_eig_p > 0.0);
+  const Mat6 al = observer::PtObserver::a_l(s.observer);
+  CHECK((al.transpose() * ok.p + ok.p * al + Mat6::Identity()).norm() < 1e-8);
+
+  // Per joint Ā_L has characteristic polynomial s³ + ((l_fs+1)/Y)s² + (l_θ/Y)s + l_ω/Y:
+  // Hurwitz iff (l_fs + 1)·l_θ > l_ω·Y. Cross the boundary on l_omega.
+  observer::ObserverConfig bad = s.observer;
+  bad.l_omega = 1.05 * (bad.l_fs + 1.0) * bad.l_theta / bad.y_gain;
+  CHECK_FALSE(observer::PtObserver::check_gains(bad).ok);
+  observer::ObserverConfig good = s.observer;
+  good.l_omega = 0.95 * (good.l_fs + 1.0) * good.l_theta / good.y_gain;
+  CHECK(observer::PtObserver::check_gains(good).ok);
+  try {
+    observer::PtObserver o(bad, s.robot);
+    FAIL("gains failing (54) were accepted");
+  } catch (const ConfigError& e) {
+    CHECK(e.key() == "observer.l_theta");
+    CHECK(std::string(e.what()).find("(54)") != std::string::npos);
+  }
+}
