@@ -50,12 +50,27 @@ ArcFunctions arc_functions(double a) {
     std::array<double, 2 * kSeriesTerms + 1> pw{};
     pw[0] = 1.0;
     for (std::size_t m = 1; m < pw.size(); ++m) pw[m] = pw[m - 1] * a;
+    // c_n and d_n, computed once (no division in the hot path).
+    struct Coefficients {
+      std::array<double, kSeriesTerms> c{}, d{};
+    };
+    static constexpr Coefficients kCoef = [] {
+      Coefficients k{};
+      double c = 1.0;
+      for (int n = 0; n < kSeriesTerms; ++n) {
+        const double two_n = 2.0 * n;
+        k.c[static_cast<std::size_t>(n)] = c;
+        k.d[static_cast<std::size_t>(n)] = c / (two_n + 1.0);
+        c = -c / ((two_n + 1.0) * (two_n + 2.0));
+      }
+      return k;
+    }();
     double f1 = 0.0, df1 = 0.0, ddf1 = 0.0;
     double f2 = 0.0, df2 = 0.0, ddf2 = 0.0;
-    double c = 1.0;  // c_n
     for (int n = 0; n < kSeriesTerms; ++n) {
       const double two_n = 2.0 * n;
-      const double d = c / (two_n + 1.0);  // d_n
+      const double c = kCoef.c[static_cast<std::size_t>(n)];
+      const double d = kCoef.d[static_cast<std::size_t>(n)];
       const std::size_t e = static_cast<std::size_t>(2 * n);
       f2 += d * pw[e];
       if (n >= 1) {
@@ -65,7 +80,6 @@ ArcFunctions arc_functions(double a) {
         df1 -= c * (two_n - 1.0) * pw[e - 2];
         if (n >= 2) ddf1 -= c * (two_n - 1.0) * (two_n - 2.0) * pw[e - 3];
       }
-      c = -c / ((two_n + 1.0) * (two_n + 2.0));
     }
     out.g = {f1, f2};
     out.dg = {df1, df2};
