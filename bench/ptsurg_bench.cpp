@@ -17,6 +17,7 @@
 // iteration to the next, and the block stays in its steady state.
 
 #include "config/scenario_loader.hpp"
+#include "tests/support/alloc_counter.hpp"
 #include "core/channels/channels.hpp"
 #include "core/controller/baseline_controllers.hpp"
 #include "core/controller/ptftc_controller.hpp"
@@ -43,13 +44,6 @@
 
 namespace ptsurg::bench {
 
-// Defined in bench/alloc_counter.cpp (replaced operator new, interposed malloc).
-namespace alloc {
-extern std::atomic<bool> g_on;
-extern std::atomic<long> g_new;
-extern std::atomic<long> g_malloc;
-}  // namespace alloc
-
 namespace {
 
 using core::Vec2;
@@ -68,28 +62,8 @@ constexpr std::size_t kRecordMask = kRecordSteps - 1;
 // ---------------------------------------------------------------------------
 // Allocation counting.
 
-struct AllocCounts {
-  long news = 0;     ///< calls of global operator new (all forms)
-  long mallocs = 0;  ///< calls of malloc, calloc, realloc
-  long total() const { return news + mallocs; }
-};
-
-/// Counts allocations of this process between construction and stop().
-class AllocScope {
- public:
-  AllocScope() {
-    alloc::g_new.store(0);
-    alloc::g_malloc.store(0);
-    alloc::g_on.store(true);
-  }
-  ~AllocScope() { alloc::g_on.store(false); }
-  AllocScope(const AllocScope&) = delete;
-  AllocScope& operator=(const AllocScope&) = delete;
-  AllocCounts stop() {
-    alloc::g_on.store(false);
-    return {alloc::g_new.load(), alloc::g_malloc.load()};
-  }
-};
+using support::AllocCounts;
+using AllocScope = support::AllocScope;
 
 void set_alloc_counters(benchmark::State& state, const AllocCounts& c) {
   state.counters["allocs"] = benchmark::Counter(static_cast<double>(c.total()));
@@ -390,7 +364,7 @@ int run_alloc_check(long n) {
   std::printf("%s: %ld allocation(s) in the steps (target 0)\n", total == 0 ? "PASS" : "FAIL", total);
   if (total != 0)
     std::printf("to locate: gdb --args <this program> --alloc-check=1, then "
-                "break ptsurg_bench_alloc_hit, ignore 1 2 (the self-test), run, bt\n");
+                "break ptsurg_alloc_hit, ignore 1 2 (the self-test), run, bt\n");
   return total == 0 ? 0 : 1;
 }
 

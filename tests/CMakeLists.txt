@@ -3,6 +3,7 @@ include(Catch)
 
 add_library(ptsurg_catch_main OBJECT support/catch_main.cpp)
 target_link_libraries(ptsurg_catch_main PUBLIC Catch2::Catch2)
+include(support/alloc_counter.cmake)
 
 # tests/unit/<area>_test*.cpp becomes the executable test_<area>…, linked to the
 # core area of that name when there is one (so an area's tests build on their
@@ -12,7 +13,9 @@ foreach(src ${PTSURG_UNIT_TESTS})
   get_filename_component(stem ${src} NAME_WE)
   string(REGEX REPLACE "_test.*$" "" area ${stem})
   set(exe test_${stem})
-  add_executable(${exe} ${src} $<TARGET_OBJECTS:ptsurg_catch_main>)
+  add_executable(${exe} ${src} $<TARGET_OBJECTS:ptsurg_catch_main>
+                        $<TARGET_OBJECTS:ptsurg_alloc_counter>)
+  target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR})
   if(TARGET ptsurg_core_${area})
     target_link_libraries(${exe} PRIVATE ptsurg_core_${area} Catch2::Catch2)
   else()

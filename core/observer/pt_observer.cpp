@@ -221,7 +221,8 @@ const ObserverOutput& PtObserver::step(const ObserverInput& in, double dt_s) {
     l_hat_ = l_ + al * (l_hat_ - l_) - gain(config_.gamma_l, al) * ((q_y_ * s0) * y.transpose());
     const double aw = decay(config_.gamma_w);
     w_hat_ *= aw;
-    w_hat_.noalias() -= gain(config_.gamma_w, aw) * (phi_ * (q_w_ * s0).transpose());
+    const Vec6 w_drive = gain(config_.gamma_w, aw) * (q_w_ * s0);  // fixed size: no temporary on the heap
+    w_hat_.noalias() -= phi_ * w_drive.transpose();
     if (!hold_faults) fa_hat_ -= dt_s * config_.l_fa * s0;
   }
 

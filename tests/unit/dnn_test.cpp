@@ -5,80 +5,26 @@
 
 #include "core/controller/dnn.hpp"
 
+#include "tests/support/alloc_counter.hpp"
+
 #include <catch2/catch.hpp>
 
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
-#include <new>
 #include <random>
 #include <string>
 
-// ---------------------------------------------------------------------------
-// Allocation counter: global operator new is replaced, and on glibc malloc,
-// calloc and realloc are interposed as well (Eigen allocates with malloc).
-namespace alloc_count {
-std::atomic<long> count{0};
-std::atomic<bool> on{false};
-inline void note() {
-  if (on.load(std::memory_order_relaxed)) count.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace alloc_count
-
-#if defined(__GLIBC__)
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void __libc_free(void*);
-void* malloc(std::size_t n) noexcept {
-  alloc_count::note();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t size) noexcept {
-  alloc_count::note();
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t n) noexcept {
-  alloc_count::note();
-  return __libc_realloc(p, n);
-}
-void free(void* p) noexcept { __libc_free(p); }
-}
-#endif
-
-void* operator new(std::size_t n) {
-  alloc_count::note();
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  alloc_count::note();
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-
 namespace {
-/// Counts allocations between construction and stop().
+/// Counts heap allocations between construction and stop() (tests/support/alloc_counter.hpp).
 class AllocationScope {
  public:
-  AllocationScope() {
-    alloc_count::count = 0;
-    alloc_count::on = true;
-  }
-  ~AllocationScope() { alloc_count::on = false; }
-  long stop() {
-    alloc_count::on = false;
-    return alloc_count::count.load();
-  }
+  long stop() { return scope_.stop().total(); }
+
+ private:
+  ptsurg::support::AllocScope scope_;
 };
 }  // namespace
-// ---------------------------------------------------------------------------
 
 using ptsurg::core::ConfigError;
 using namespace ptsurg::core::controller;

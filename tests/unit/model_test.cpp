@@ -6,50 +6,20 @@
 
 #include "core/model/robot_model.hpp"
 
+#include "tests/support/alloc_counter.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <Eigen/Eigenvalues>
 
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
 #include <limits>
-#include <new>
 #include <random>
 #include <string>
 #include <vector>
-
-// ---- allocation counter (replaces the global operator new for this test program) ----
-// AddressSanitizer brings its own operator new/delete and reports the mix as a
-// mismatch, so under ASan the counter is off and the allocation test is skipped.
-#if defined(__SANITIZE_ADDRESS__)
-#define PTSURG_COUNT_ALLOCATIONS 0
-#else
-#define PTSURG_COUNT_ALLOCATIONS 1
-#endif
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-#if PTSURG_COUNT_ALLOCATIONS
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-// GCC 12 cannot see that operator new above is the replacement and warns.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void operator delete(void* p) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
-void operator delete(void* p, std::size_t) noexcept { ::operator delete(p); }
-void* operator new[](std::size_t size) { return ::operator new(size); }
-void operator delete[](void* p) noexcept { ::operator delete(p); }
-void operator delete[](void* p, std::size_t) noexcept { ::operator delete(p); }
-#endif
 
 namespace {
 
@@ -455,7 +425,7 @@ TEST_CASE("tip_position: planar agreement, rotation invariance and eq. 2", "[mod
 }
 
 TEST_CASE("the model allocates no heap memory", "[model]") {
-  if (!PTSURG_COUNT_ALLOCATIONS) {
+  if (!ptsurg::support::alloc_counting_available()) {
     WARN("allocation counting is disabled under AddressSanitizer");
     return;
   }
@@ -464,7 +434,7 @@ TEST_CASE("the model allocates no heap memory", "[model]") {
   const RobotModel model(prm);
   const Vec2 th(0.4, -0.9), thd(0.3, 0.2), f(0.01, 0.0);
   double sink = 0.0;
-  const long before = g_allocations.load();
+  ptsurg::support::AllocScope scope;
   sink += model.inertia(th).sum();
   sink += model.coriolis(th, thd).sum();
   sink += model.potential_force(th).sum();
@@ -474,14 +444,15 @@ TEST_CASE("the model allocates no heap memory", "[model]") {
   sink += model.tip_position(th, Vec2(0.1, 0.2)).sum();
   sink += model.inertia_derivative(th)[1].sum();
   sink += model.disk_position_m(1, 3, th).sum();
-  const long after = g_allocations.load();
+  const long allocations = scope.stop().total();
   REQUIRE(std::isfinite(sink));
-  REQUIRE(after == before);
+  REQUIRE(allocations == 0);
 
   // Positive control: the counter does see a heap allocation.
+  ptsurg::support::AllocScope control;
   std::vector<double> heap(64, 1.0);
   sink += heap.back();
-  REQUIRE(g_allocations.load() > after);
+  REQUIRE(control.stop().total() > 0);
 }
 
 TEST_CASE("physical scale of the default robot", "[model]") {

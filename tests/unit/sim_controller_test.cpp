@@ -4,6 +4,8 @@
 #include "config/scenario_loader.hpp"
 #include "core/controller/baseline_controllers.hpp"
 #include "core/controller/ptftc_controller.hpp"
+#include "core/observer/pt_observer.hpp"
+#include "tests/support/alloc_counter.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -69,4 +71,38 @@ TEST_CASE("controllers saturate their output per joint (35) and report it") {
     }
     CHECK(out.u_s_nm(0) > 0.0);  // pushes toward +π on joint 1
   }
+}
+
+TEST_CASE("an observer and a controller step allocate no heap memory") {
+  if (!ptsurg::support::alloc_counting_available()) {
+    WARN("allocation counting is disabled under AddressSanitizer");
+    return;
+  }
+  const sim::Scenario s = step_scenario();
+  observer::PtObserver obs(s.observer, s.robot);
+  controller::PtftcController ctrl(s.ptftc, s.robot, s.channels.u_max_nm);
+  const double dt = s.sim.dt_s;
+  const Vec2 y0(0.4, 0.4);
+  obs.reset(0.0, y0, (Vec4() << y0, Vec2::Zero()).finished());
+  ctrl.reset(0.0, y0);
+  Vec2 u_s = Vec2::Zero();
+  auto step = [&](long k) {
+    const double t = static_cast<double>(k) * dt;
+    const Vec2 y = y0 + 0.01 * Vec2(std::sin(3.0 * t), std::cos(2.0 * t));
+    const auto& o = obs.step({t, y, u_s}, dt);
+    controller::ControlInput in;
+    in.t_s = t;
+    in.r_rad = Vec2(0.5, 0.5);
+    in.y_rad = y;
+    in.xi_hat = o.xi_hat;
+    in.fs_hat = o.fs_hat;
+    in.fa_hat = o.fa_hat;
+    in.e_y = o.e_y;
+    u_s = ctrl.step(in, dt).u_s_nm;
+  };
+  for (long k = 1; k <= 2000; ++k) step(k);  // past the T_p = 1 s windows
+  ptsurg::support::AllocScope scope;
+  for (long k = 2001; k <= 3000; ++k) step(k);
+  CHECK(scope.stop().total() == 0);
+  CHECK(u_s.allFinite());
 }

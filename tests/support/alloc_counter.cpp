@@ -1,48 +1,53 @@
-// Counting allocator for ptsurg_bench: global operator new/delete are replaced
-// and, on glibc, malloc/calloc/realloc/free are interposed (Eigen allocates
-// through std::malloc, not operator new), as in tests/unit/dnn_test.cpp.
-//
-// operator new forwards to __libc_malloc directly so that one `new` is counted
-// once, as a `new`, and not a second time as a `malloc`.
-//
-// Counting is off until a scope switches it on; while it is on, every counted
-// allocation also calls ptsurg_bench_alloc_hit(), a non-inlined empty function
-// on which a debugger can break to see who allocated:
-//   gdb --args build/bench/ptsurg_bench --alloc-check=1
-//   (gdb) break ptsurg_bench_alloc_hit
-//   (gdb) ignore 1 2        # the counter's self-test: one new, one malloc
-//   (gdb) run
-//   (gdb) bt
+// Counting allocator (see alloc_counter.hpp): global operator new/delete are
+// replaced and, on glibc, malloc/calloc/realloc/free are interposed. operator new
+// forwards to __libc_malloc directly so that one `new` is counted once, as a `new`,
+// and not a second time as a `malloc`.
+
+#include "tests/support/alloc_counter.hpp"
 
 #include <atomic>
 #include <cstdlib>
 #include <new>
 
-// Declared (extern) where they are read: bench/ptsurg_bench.cpp.
-namespace ptsurg::bench::alloc {
-
+namespace {
 std::atomic<bool> g_on{false};
 std::atomic<long> g_new{0};
 std::atomic<long> g_malloc{0};
+}  // namespace
 
-}  // namespace ptsurg::bench::alloc
+extern "C" __attribute__((noinline)) void ptsurg_alloc_hit() { asm volatile(""); }
 
-extern "C" __attribute__((noinline)) void ptsurg_bench_alloc_hit() { asm volatile(""); }
+namespace ptsurg::support {
+#if defined(__SANITIZE_ADDRESS__)
+bool alloc_counting_available() { return false; }
+#else
+bool alloc_counting_available() { return true; }
+#endif
+AllocScope::AllocScope() {
+  g_new.store(0);
+  g_malloc.store(0);
+  g_on.store(true);
+}
+AllocScope::~AllocScope() { g_on.store(false); }
+AllocCounts AllocScope::stop() {
+  g_on.store(false);
+  return {g_new.load(), g_malloc.load()};
+}
+}  // namespace ptsurg::support
 
+#if !defined(__SANITIZE_ADDRESS__)
 namespace {
 
 inline void note_new() {
-  using namespace ptsurg::bench::alloc;
   if (g_on.load(std::memory_order_relaxed)) {
     g_new.fetch_add(1, std::memory_order_relaxed);
-    ptsurg_bench_alloc_hit();
+    ptsurg_alloc_hit();
   }
 }
 inline void note_malloc() {
-  using namespace ptsurg::bench::alloc;
   if (g_on.load(std::memory_order_relaxed)) {
     g_malloc.fetch_add(1, std::memory_order_relaxed);
-    ptsurg_bench_alloc_hit();
+    ptsurg_alloc_hit();
   }
 }
 
@@ -123,3 +128,4 @@ void operator delete(void* p, std::align_val_t) noexcept { raw_free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { raw_free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { raw_free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { raw_free(p); }
+#endif  // !__SANITIZE_ADDRESS__
