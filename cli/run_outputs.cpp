@@ -98,6 +98,7 @@ std::string metrics_json(const core::sim::Metrics& m, const RunProvenance& run) 
     j.member("t_s", e.t_s);
     j.member("settling_time_s", e.settling_time_s);
     j.member("settled", e.settled);
+    j.member("overshoot_rad", e.overshoot_rad);
     j.end_object();
   }
   j.end_array();
@@ -276,6 +277,11 @@ std::string comparison_table(const std::vector<ComparedRun>& runs) {
   out += std::string(kLabel + kCol * runs.size(), '-') + '\n';
   metric_row("settling time max (s)", [](const auto& m) { return m.settling_max_s; });
   metric_row("settling time mean (s)", [](const auto& m) { return m.settling_mean_s; });
+  metric_row("overshoot max (rad)", [](const auto& m) {
+    double o = 0.0;
+    for (const auto& e : m.settling_per_event) o = std::max(o, e.overshoot_rad);
+    return o;
+  });
   metric_row("effort rms joint 1 (N m)", [](const auto& m) { return m.effort_rms(0); });
   metric_row("effort rms joint 2 (N m)", [](const auto& m) { return m.effort_rms(1); });
   metric_row("integral |u|^2 dt (N^2 m^2 s)", [](const auto& m) { return m.integral_u2; });

@@ -87,11 +87,15 @@ Metrics compute_metrics(const Scenario& s, const Trace& trace) {
                                    s.metrics.settling_floor_rad);
       std::size_t last_out = r0;
       bool any_out = false;
-      for (std::size_t r = r0; r < r1; ++r)
-        if (std::abs(c.at(r, c.e[j])) > band) {
+      const double direction = after >= before ? 1.0 : -1.0;
+      for (std::size_t r = r0; r < r1; ++r) {
+        const double e = c.at(r, c.e[j]);
+        if (std::abs(e) > band) {
           last_out = r;
           any_out = true;
         }
+        ev.overshoot_rad = std::max(ev.overshoot_rad, direction * e);
+      }
       double ts = any_out ? (static_cast<double>(last_out - r0) + 1.0) * dt : 0.0;
       if (any_out && last_out + 1 >= r1) {
         ev.settled = false;

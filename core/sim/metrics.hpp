@@ -14,6 +14,7 @@ struct EventSettling {
   double t_s = 0.0;               ///< reference-step time
   double settling_time_s = 0.0;   ///< max over joints; the window length if never settled
   bool settled = false;           ///< all joints stayed inside the band before the next event
+  double overshoot_rad = 0.0;     ///< max over joints of the excursion past the new reference, in the step's direction
 };
 
 struct FaultRecord {

@@ -57,6 +57,7 @@ TEST_CASE("settling time of an exponential error equals T ln(|Δ| / band)") {
     const double band = std::max(s.metrics.settling_fraction * jumps[i], s.metrics.settling_floor_rad);
     const double expected = tau * std::log(jumps[i] / band);
     CHECK(m.settling_per_event[static_cast<std::size_t>(i)].settled);
+    CHECK(m.settling_per_event[static_cast<std::size_t>(i)].overshoot_rad == 0.0);  // monotone approach
     CHECK(m.settling_per_event[static_cast<std::size_t>(i)].settling_time_s ==
           Approx(expected).margin(2.0 * s.sim.dt_s));
   }
