@@ -10,6 +10,7 @@ endif()
 
 option(BUILD_TESTING "Build the Catch2 test suite" ON)
 option(PTSURG_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(PTSURG_WITH_DDS "Build the IDL types, the four DDS services and the launcher (Fast DDS 2.9)" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
@@ -23,10 +24,17 @@ target_compile_options(ptsurg_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshad
 add_subdirectory(core)
 add_subdirectory(config)
 add_subdirectory(cli)
+if(PTSURG_WITH_DDS)
+  add_subdirectory(idl)
+  add_subdirectory(services)  # after cli: adds `ptsurg run` to the ptsurg target
+endif()
 
 if(BUILD_TESTING)
   enable_testing()
   add_subdirectory(tests)
+  if(PTSURG_WITH_DDS)
+    add_subdirectory(tests/dds)
+  endif()
 endif()
 if(PTSURG_BUILD_BENCH)
   add_subdirectory(bench)

@@ -1,0 +1,246 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  ptsurg QoS profiles (Fast DDS 2.9): what is static about the topics.
+
+  Reliability, history, durability, liveliness and transports live here.
+  Deadline and lifespan of the timed loop topics do NOT: every service computes
+  them at start-up from the scenario's delay model (services/common/timing_qos.hpp,
+  design.md "The loop") and logs them. Do not add <deadline> or <lifespan> below.
+
+  Participant profiles (the services' and the launcher's "profile" option):
+    ptsurg_shm   single host: shared-memory transport only (default)
+    ptsurg_udp   several hosts: UDPv4 (+ shared memory between processes of one
+                 host); discovery by multicast, or unicast to the hosts given
+                 with the "peer ADDR" option (see docs/deploy.md)
+    ptsurg_test  CI: shared memory + UDPv4 bound to 127.0.0.1 only, unicast
+                 discovery to 127.0.0.1; nothing leaves the host
+
+  Endpoint profiles (chosen in code per topic, services/common/dds_participant.hpp):
+    ptsurg_loop_writer / ptsurg_loop_reader      JointMeasurement, StateEstimate,
+        ActuatorCommand, GroundTruth: reliable, transient-local (a reader that
+        matches late still gets the first steps), 1 s of history at 1 kHz
+    ptsurg_state_writer / ptsurg_state_reader    Heartbeat (keyed by service):
+        reliable, transient-local, last sample per instance
+    ptsurg_event_writer / ptsurg_event_reader    ReferenceCommand, FaultCommand,
+        Alarm, AlarmAck, SafetyCommand: reliable, transient-local, last 100
+    ptsurg_record_reader                         the launcher's recorder: as
+        ptsurg_loop_reader with a deeper history
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>ptsurg_shm_transport</transport_id>
+        <type>SHM</type>
+        <segment_size>2097152</segment_size>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>ptsurg_udp_transport</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>ptsurg_udp_loopback_transport</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <participant profile_name="ptsurg_shm">
+      <rtps>
+        <userTransports>
+          <transport_id>ptsurg_shm_transport</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>5</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <participant profile_name="ptsurg_udp">
+      <rtps>
+        <userTransports>
+          <transport_id>ptsurg_shm_transport</transport_id>
+          <transport_id>ptsurg_udp_transport</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>10</sec></leaseDuration>
+            <leaseAnnouncement><sec>2</sec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <participant profile_name="ptsurg_test">
+      <rtps>
+        <userTransports>
+          <transport_id>ptsurg_shm_transport</transport_id>
+          <transport_id>ptsurg_udp_loopback_transport</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>5</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          </discovery_config>
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <data_writer profile_name="ptsurg_loop_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1000</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>1000</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>1000</max_samples_per_instance>
+          <allocated_samples>100</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time>
+        </reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>2</sec></lease_duration>
+          <announcement_period><sec>0</sec><nanosec>500000000</nanosec></announcement_period>
+        </liveliness>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+
+    <data_reader profile_name="ptsurg_loop_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1000</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>1000</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>1000</max_samples_per_instance>
+          <allocated_samples>100</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>2</sec></lease_duration>
+        </liveliness>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+
+    <data_reader profile_name="ptsurg_record_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>5000</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>5000</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>5000</max_samples_per_instance>
+          <allocated_samples>100</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+
+    <data_writer profile_name="ptsurg_state_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>32</max_samples>
+          <max_instances>32</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="ptsurg_state_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+
+    <data_writer profile_name="ptsurg_event_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>100</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="ptsurg_event_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>100</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>

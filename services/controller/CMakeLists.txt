@@ -1,0 +1,1 @@
+ptsurg_service(controller main.cpp controller_service.cpp)

@@ -1,0 +1,1 @@
+ptsurg_service(estimator main.cpp estimator_service.cpp)

@@ -1,0 +1,472 @@
+#include "services/launcher/launcher.hpp"
+
+#include "core/controller/controller_config.hpp"
+#include "core/sim/simulator.hpp"
+#include "services/common/dds_types.hpp"
+#include "services/launcher/child_process.hpp"
+#include "services/launcher/recorder.hpp"
+#include "services/launcher/shm_cleanup.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#ifndef PTSURG_SERVICE_BIN_DIR
+#define PTSURG_SERVICE_BIN_DIR ""
+#endif
+
+namespace ptsurg::services::launcher {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using core::Vec2;
+
+const std::vector<std::string>& service_names() {
+  static const std::vector<std::string> names{"plant", "estimator", "controller", "supervisor"};
+  return names;
+}
+
+fs::path find_service_dir() {
+  auto has_services = [](const fs::path& d) {
+    std::error_code ec;
+    return !d.empty() && fs::is_regular_file(d / "ptsurg-plant", ec);
+  };
+  if (const char* env = std::getenv("PTSURG_SERVICE_DIR"); env != nullptr && *env != '\0') return env;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    for (const fs::path& d : {exe.parent_path(), exe.parent_path() / "services" / "bin",
+                              exe.parent_path().parent_path() / "services" / "bin"})
+      if (has_services(d)) return d;
+  }
+  return PTSURG_SERVICE_BIN_DIR;
+}
+
+namespace {
+
+bool ready_state(idl::ServiceState s) {
+  return s == idl::SERVICE_STATE_READY || s == idl::SERVICE_STATE_RUNNING;
+}
+
+std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : sep) + s;
+  return out;
+}
+
+/// Sends SIGTERM to every process still running, waits `grace`, SIGKILLs the rest.
+void stop_all(std::vector<ChildProcess>& children, std::chrono::milliseconds grace) {
+  for (auto& c : children)
+    if (!c.poll()) ::kill(c.pid(), SIGTERM);
+  const auto until = Clock::now() + grace;
+  for (auto& c : children) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
+    c.wait_for(std::max(left, std::chrono::milliseconds(0)));
+  }
+  for (auto& c : children) c.stop(std::chrono::milliseconds(0));
+}
+
+/// Everything a failed or finished run must undo, in order: the services, the
+/// recorder's participant, the shared-memory files killed processes left.
+struct RunGuard {
+  std::vector<ChildProcess>& children;
+  std::unique_ptr<Recorder>& recorder;
+  std::chrono::milliseconds grace;
+  std::size_t shm_removed = 0;
+  bool done = false;
+
+  void finish() {
+    if (done) return;
+    done = true;
+    stop_all(children, grace);
+    if (recorder) recorder->stop();
+    // Lock files of just-killed processes are young: do not wait for the age guard.
+    shm_removed = clean_zombie_shm("/dev/shm", std::chrono::seconds(0)).removed.size();
+  }
+  ~RunGuard() {
+    try {
+      finish();
+    } catch (...) {
+    }
+  }
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+  return v[std::min(v.size() - 1, i == 0 ? 0 : i - 1)];
+}
+
+RealtimeStats realtime_stats(const StepRecord<idl::GroundTruth>& truths) {
+  RealtimeStats st;
+  std::vector<double> jitter, latency;
+  for (std::size_t k = 0; k < truths.samples.size(); ++k) {
+    if (!truths.present[k]) continue;
+    const auto& g = truths.samples[k];
+    ++st.steps;
+    if (g.period_missed()) ++st.periods_missed;
+    if (g.loop_latency_ns() < 0) {
+      ++st.commands_missed;
+    } else {
+      latency.push_back(1e-3 * static_cast<double>(g.loop_latency_ns()));
+    }
+    jitter.push_back(1e-3 * static_cast<double>(g.release_jitter_ns()));
+  }
+  if (!jitter.empty()) {
+    double sum = 0;
+    for (double j : jitter) sum += j;
+    st.jitter_mean_us = sum / static_cast<double>(jitter.size());
+    st.jitter_p99_us = percentile(jitter, 0.99);
+    st.jitter_max_us = *std::max_element(jitter.begin(), jitter.end());
+  }
+  if (!latency.empty()) {
+    st.latency_p50_us = percentile(latency, 0.50);
+    st.latency_p99_us = percentile(latency, 0.99);
+    st.latency_max_us = *std::max_element(latency.begin(), latency.end());
+  }
+  return st;
+}
+
+/// One trace row from the four samples of step k, computed as in core/sim/simulator.cpp.
+void fill_row(const std::vector<std::string>& columns, const idl::JointMeasurement& m, const idl::StateEstimate& e,
+              const idl::ActuatorCommand& c, const idl::GroundTruth& g, std::vector<double>& row) {
+  const bool obs = e.observer_active();
+  const Vec2 th = to_vec(g.theta_rad()), thd = to_vec(g.theta_dot_rad_s());
+  const Vec2 y = to_vec(m.y_rad()), r = to_vec(c.r_rad());
+  const Vec2 theta_hat = obs ? Vec2(e.xi_hat()[0], e.xi_hat()[1]) : to_vec(c.theta_hat_rad());
+  const Vec2 theta_dot_hat = obs ? Vec2(e.xi_hat()[2], e.xi_hat()[3]) : to_vec(c.theta_dot_hat_rad_s());
+  const Vec2 fs_hat = obs ? to_vec(e.fs_hat_rad()) : Vec2::Zero();
+  const Vec2 fa_hat = obs ? to_vec(e.fa_hat_nm()) : Vec2::Zero();
+  const Vec2 fs_true = y - th;
+  const Vec2 err = th - r;
+  const std::map<std::string, double> v{
+      {"t_s", m.stamp().t_s()},
+      {"r_1", r(0)}, {"r_2", r(1)},
+      {"theta_1", th(0)}, {"theta_2", th(1)},
+      {"theta_dot_1", thd(0)}, {"theta_dot_2", thd(1)},
+      {"y_1", y(0)}, {"y_2", y(1)},
+      {"theta_hat_1", theta_hat(0)}, {"theta_hat_2", theta_hat(1)},
+      {"theta_dot_hat_1", theta_dot_hat(0)}, {"theta_dot_hat_2", theta_dot_hat(1)},
+      {"fs_hat_1", fs_hat(0)}, {"fs_hat_2", fs_hat(1)},
+      {"fs_true_1", fs_true(0)}, {"fs_true_2", fs_true(1)},
+      {"f_s_1", g.f_s_rad()[0]}, {"f_s_2", g.f_s_rad()[1]},
+      {"f_a_1", g.f_a_nm()[0]}, {"f_a_2", g.f_a_nm()[1]},
+      {"fa_hat_1", fa_hat(0)}, {"fa_hat_2", fa_hat(1)},
+      {"tau_1", g.tau_s()[0]}, {"tau_2", g.tau_s()[1]},
+      {"h_1", g.h_s()[0]}, {"h_2", g.h_s()[1]},
+      {"u_1", c.u_nm()[0]}, {"u_2", c.u_nm()[1]},
+      {"u_s_1", c.u_s_nm()[0]}, {"u_s_2", c.u_s_nm()[1]},
+      {"force_1", g.force_nm()[0]}, {"force_2", g.force_nm()[1]},
+      {"e_1", err(0)}, {"e_2", err(1)},
+      {"e_y_norm", obs ? to_vec(e.e_y_rad()).norm() : 0.0},
+      {"rho_o", obs ? e.rho_o() : 0.0},
+      {"rho_c", c.rho()},
+      {"delta_1", c.delta()[0]}, {"delta_2", c.delta()[1]},
+      {"tip_x", g.tip_m()[0]}, {"tip_z", g.tip_m()[2]},
+  };
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    auto it = v.find(columns[i]);
+    if (it == v.end())
+      throw LaunchError("", fmt::format("the launcher does not know how to fill trace column '{}' "
+                                        "(core::sim::trace_columns changed)", columns[i]));
+    row[i] = it->second;
+  }
+}
+
+core::sim::Trace build_trace(const Recorder& rec, ClockMode clock, std::size_t steps, std::size_t& filled) {
+  core::sim::Trace trace(core::sim::trace_columns());
+  trace.reserve_rows(steps);
+  std::vector<double> row(trace.cols());
+  const auto& M = rec.measurements();
+  const auto& E = rec.estimates();
+  const auto& C = rec.commands();
+  const auto& G = rec.truths();
+  const idl::StateEstimate* last_e = nullptr;
+  const idl::ActuatorCommand* last_c = nullptr;
+  filled = 0;
+  for (std::size_t k = 0; k < steps; ++k) {
+    if (!M.present[k] || !G.present[k])
+      throw LaunchError("plant", fmt::format("step {}: the recorder has no {} from the plant", k,
+                                             !M.present[k] ? "JointMeasurement" : "GroundTruth"));
+    if (E.present[k]) last_e = &E.samples[k];
+    if (C.present[k]) last_c = &C.samples[k];
+    if (!E.present[k] || !C.present[k]) {
+      if (clock == ClockMode::kLockstep || last_e == nullptr || last_c == nullptr)
+        throw LaunchError(!E.present[k] ? "estimator" : "controller",
+                          fmt::format("step {}: the recorder has no {}", k,
+                                      !E.present[k] ? "StateEstimate" : "ActuatorCommand"));
+      ++filled;  // realtime: a skipped step; the previous estimate / command held
+    }
+    fill_row(trace.columns(), M.samples[k], *last_e, *last_c, G.samples[k], row);
+    trace.append(row.begin(), row.end());
+  }
+  return trace;
+}
+
+std::string num(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "null"; }
+
+}  // namespace
+
+LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o) {
+  const auto log = make_logger("launcher", "warn");
+  auto say = [&](const std::string& line) {
+    if (o.on_event) o.on_event(line);
+  };
+  const std::size_t steps = static_cast<std::size_t>(std::lround(scenario.sim.duration_s / scenario.sim.dt_s));
+  LaunchResult result;
+  result.timing = loop_timing(scenario, o.qos_margin_s);
+
+  const fs::path dir = o.service_dir.empty() ? find_service_dir() : o.service_dir;
+  std::map<std::string, fs::path> exes;
+  for (const auto& name : o.services) {
+    if (std::find(service_names().begin(), service_names().end(), name) == service_names().end())
+      throw LaunchError(name, fmt::format("unknown service '{}' (known: {})", name, join(service_names())));
+    const fs::path exe = dir / ("ptsurg-" + name);
+    if (::access(exe.c_str(), X_OK) != 0)
+      throw LaunchError(name, fmt::format("service executable {} not found (set PTSURG_SERVICE_DIR)", exe.string()));
+    exes[name] = exe;
+  }
+  std::error_code ec;
+  if (!fs::is_directory(o.log_dir, ec)) throw LaunchError("", "log directory " + o.log_dir.string() + " does not exist");
+
+  std::vector<ChildProcess> children;
+  children.reserve(o.services.size());
+  std::unique_ptr<Recorder> recorder = std::make_unique<Recorder>(o.transport, steps, log);
+  RunGuard guard{children, recorder, std::chrono::milliseconds(static_cast<long>(1e3 * o.grace_s))};
+
+  std::vector<std::string> required;
+  for (const auto& name : service_names())
+    if (name != "plant") required.push_back(name);
+  required.push_back("launcher");
+
+  for (const auto& name : o.services) {
+    std::vector<std::string> argv{exes[name].string(), "--config", o.scenario_file};
+    for (const auto& s : o.overrides) {
+      argv.push_back("--set");
+      argv.push_back(s);
+    }
+    const std::string qos_file = o.transport.qos_file.empty() ? default_qos_file() : o.transport.qos_file;
+    for (const auto& [flag, value] : std::vector<std::pair<std::string, std::string>>{
+             {"--domain", std::to_string(o.transport.domain_id)},
+             {"--clock", to_string(o.clock)},
+             {"--qos-file", qos_file},
+             {"--profile", o.transport.profile},
+             {"--qos-margin-s", fmt::format("{}", o.qos_margin_s)},
+             {"--startup-timeout-s", fmt::format("{}", o.startup_timeout_s)},
+             {"--step-timeout-s", fmt::format("{}", o.step_timeout_s)}}) {
+      argv.push_back(flag);
+      argv.push_back(value);
+    }
+    for (const auto& peer : o.transport.peers) {
+      argv.push_back("--peer");
+      argv.push_back(peer);
+    }
+    if (name == "plant") {
+      argv.push_back("--require");
+      argv.push_back(join(required, ","));
+    }
+    if (name == "supervisor") {
+      argv.push_back("--report");
+      argv.push_back((o.log_dir / "supervisor.json").string());
+    }
+    children.emplace_back(name, argv, o.log_dir / (name + ".log"));
+    say(fmt::format("started {} (pid {})", name, children.back().pid()));
+  }
+
+  auto check_children = [&](const char* phase, std::uint64_t k) {
+    for (auto& c : children) {
+      const auto st = c.poll();
+      if (!st || st->ok()) continue;
+      throw LaunchError(c.name(), fmt::format("{} {} ({}){}; log {}: {}", c.name(),
+                                              st->signaled ? "crashed" : "failed", st->describe(),
+                                              std::string(phase) == "run" ? fmt::format(" at step {}", k)
+                                                                          : " during start-up",
+                                              c.log_file().string(), tail_of(c.log_file(), 2)));
+    }
+  };
+  auto check_faults = [&](const std::map<std::string, ServiceSeen>& seen) {
+    for (const auto& [name, s] : seen)
+      if (s.state == idl::SERVICE_STATE_FAULT && name != "launcher")
+        throw LaunchError(name, fmt::format("{} reported a fault: {}", name, s.detail));
+  };
+
+  // ---- start-up: every service READY, the recorder matched.
+  const auto startup_until = Clock::now() + std::chrono::duration<double>(o.startup_timeout_s);
+  for (;;) {
+    check_children("start-up", 0);
+    const auto seen = recorder->services();
+    check_faults(seen);
+    std::vector<std::string> absent, not_ready;
+    for (const auto& name : service_names()) {
+      auto it = seen.find(name);
+      if (it == seen.end())
+        absent.push_back(name);
+      else if (!ready_state(it->second.state))
+        not_ready.push_back(fmt::format("{} ({})", name, to_string(it->second.state)));
+    }
+    const auto unmatched = recorder->unmatched();
+    if (absent.empty() && not_ready.empty() && unmatched.empty()) break;
+    recorder->tick();
+    if (stop_flag().load()) throw LaunchError("", "interrupted during start-up");
+    if (Clock::now() >= startup_until) {
+      if (!absent.empty())
+        throw LaunchError(absent.front(), fmt::format("{} did not appear within {:g} s (domain {})", join(absent),
+                                                      o.startup_timeout_s, o.transport.domain_id));
+      if (!not_ready.empty())
+        throw LaunchError(not_ready.front().substr(0, not_ready.front().find(' ')),
+                          fmt::format("not ready within {:g} s: {}", o.startup_timeout_s, join(not_ready)));
+      throw LaunchError("", fmt::format("the recorder matched no writer within {:g} s on: {}", o.startup_timeout_s,
+                                        join(unmatched)));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  say(fmt::format("all services ready on domain {} ({} clock, {} steps)", o.transport.domain_id, to_string(o.clock),
+                  steps));
+  recorder->announce(idl::SERVICE_STATE_READY);
+
+  // ---- run: record until the plant has done every step.
+  const auto t_start = Clock::now();
+  auto last_change = Clock::now();
+  RecordProgress last{};
+  std::optional<Clock::time_point> plant_done_at;
+  const auto stall_limit = std::chrono::duration<double>(o.step_timeout_s + 1.0);
+  for (;;) {
+    const RecordProgress p = recorder->progress();
+    recorder->tick();
+    check_children("run", p.truths);
+    check_faults(recorder->services());
+    if (p.measurements != last.measurements || p.estimates != last.estimates || p.commands != last.commands ||
+        p.truths != last.truths) {
+      last = p;
+      last_change = Clock::now();
+    }
+    if (p.truths >= steps) {
+      if (!plant_done_at) {
+        plant_done_at = Clock::now();
+        result.wall_s = std::chrono::duration<double>(*plant_done_at - t_start).count();
+      }
+      if (p.min() >= steps) break;
+      // realtime: the estimator or controller skipped steps; their last one closes the run
+      if (p.measurements >= steps && p.last_estimate && p.last_command) break;
+      if (Clock::now() - *plant_done_at > std::chrono::seconds(2)) break;
+    }
+    if (stop_flag().load()) throw LaunchError("", fmt::format("interrupted at step {}", p.truths));
+    if (Clock::now() - last_change > stall_limit) {
+      std::string stage = "plant", what = "JointMeasurement";
+      if (p.estimates < p.measurements) {
+        stage = "estimator";
+        what = "StateEstimate";
+      } else if (p.commands < p.estimates) {
+        stage = "controller";
+        what = "ActuatorCommand";
+      } else if (p.truths < p.commands) {
+        what = "GroundTruth";
+      }
+      throw LaunchError(stage, fmt::format("the loop stalled at step {}: no {} from the {} for {:g} s", p.truths,
+                                           what, stage, o.step_timeout_s + 1.0));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  recorder->announce(idl::SERVICE_STATE_FINISHED);
+  say(fmt::format("recorded {} steps in {:.3g} s", steps, result.wall_s));
+
+  // ---- stop: the services end by themselves after the last step; then SIGTERM/SIGKILL.
+  const auto until = Clock::now() + std::chrono::duration<double>(o.grace_s);
+  for (auto& c : children) {
+    while (!c.poll() && Clock::now() < until) {
+      recorder->tick();
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  recorder->stop();
+  guard.finish();
+  result.shm_files_removed = guard.shm_removed;
+  for (auto& c : children) {
+    const ExitStatus st = *c.poll();
+    result.services.push_back({c.name(), c.pid(), st.describe(), st.ok(), c.was_killed()});
+    if (!st.ok() && !c.was_killed())
+      throw LaunchError(c.name(), fmt::format("{} ended with {} after the run; log {}: {}", c.name(), st.describe(),
+                                              c.log_file().string(), tail_of(c.log_file(), 2)));
+  }
+
+  // ---- outputs
+  result.trace = build_trace(*recorder, o.clock, steps, result.rows_filled);
+  const auto& G = recorder->truths();
+  for (std::size_t k = 0; k < steps; ++k) {
+    if (G.samples[k].command_held()) ++result.commands_held;
+    result.commands_rejected = std::max<std::size_t>(result.commands_rejected, G.samples[k].commands_rejected());
+  }
+  if (o.clock == ClockMode::kRealtime) result.realtime = realtime_stats(G);
+  result.metrics = core::sim::compute_metrics(scenario, result.trace);
+  result.metrics.wall_s = result.wall_s;
+  result.metrics.us_per_step = steps > 0 ? 1e6 * result.wall_s / static_cast<double>(steps) : 0.0;
+  if (result.metrics.controller.empty()) result.metrics.controller = core::controller::to_string(scenario.controller);
+  if (result.metrics.scenario.empty()) result.metrics.scenario = scenario.name;
+  std::ifstream report(o.log_dir / "supervisor.json");
+  if (report) {
+    std::stringstream ss;
+    ss << report.rdbuf();
+    result.supervisor_report = ss.str();
+  }
+  return result;
+}
+
+std::string dds_json(const LaunchResult& r, const LaunchOptions& o) {
+  std::string out = "{\n";
+  out += fmt::format("  \"clock\": \"{}\",\n  \"domain\": {},\n  \"profile\": \"{}\",\n", to_string(o.clock),
+                     o.transport.domain_id, o.transport.profile);
+  out += "  \"qos\": [";
+  for (std::size_t i = 0; i < r.timing.size(); ++i) {
+    const auto& t = r.timing[i];
+    out += fmt::format(
+        "{}\n    {{\"topic\": \"{}\", \"period_s\": {}, \"delay_min_s\": {}, \"delay_max_s\": {}, \"margin_s\": {}, "
+        "\"deadline_s\": {}, \"lifespan_s\": {}, \"applied\": {}}}",
+        i == 0 ? "" : ",", t.topic, num(t.period_s), num(t.delay.min_s), num(t.delay.max_s), num(t.margin_s),
+        num(t.deadline_s), num(t.lifespan_s), o.clock == ClockMode::kRealtime ? "true" : "false");
+  }
+  out += "\n  ],\n  \"services\": [";
+  for (std::size_t i = 0; i < r.services.size(); ++i) {
+    const auto& s = r.services[i];
+    out += fmt::format("{}\n    {{\"name\": \"{}\", \"pid\": {}, \"exit\": \"{}\", \"sigkill\": {}}}", i == 0 ? "" : ",",
+                       s.name, s.pid, s.exit, s.killed ? "true" : "false");
+  }
+  out += "\n  ],\n";
+  out += fmt::format("  \"plant\": {{\"commands_held\": {}, \"commands_rejected\": {}}},\n", r.commands_held,
+                     r.commands_rejected);
+  out += fmt::format("  \"rows_filled\": {},\n", r.rows_filled);
+  const auto& rt = r.realtime;
+  if (o.clock == ClockMode::kRealtime)
+    out += fmt::format(
+        "  \"realtime\": {{\"rate_hz\": {}, \"steps\": {}, \"missed_periods\": {}, \"missed_commands\": {}, "
+        "\"jitter_us\": {{\"mean\": {}, \"p99\": {}, \"max\": {}}}, "
+        "\"loop_latency_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}}},\n",
+        num(r.timing.empty() ? 0.0 : 1.0 / r.timing.front().period_s), rt.steps, rt.periods_missed,
+        rt.commands_missed, num(rt.jitter_mean_us), num(rt.jitter_p99_us), num(rt.jitter_max_us),
+        num(rt.latency_p50_us), num(rt.latency_p99_us), num(rt.latency_max_us));
+  else
+    out += "  \"realtime\": null,\n";
+  out += fmt::format("  \"shm_files_removed\": {},\n", r.shm_files_removed);
+  std::string sup = r.supervisor_report;
+  while (!sup.empty() && (sup.back() == '\n' || sup.back() == ' ')) sup.pop_back();
+  if (sup.empty()) sup = "null";
+  // indent the supervisor's document by two spaces
+  std::string indented;
+  for (char ch : sup) {
+    indented += ch;
+    if (ch == '\n') indented += "  ";
+  }
+  out += "  \"supervisor\": " + indented + "\n}";
+  return out;
+}
+
+}  // namespace ptsurg::services::launcher

@@ -1,0 +1,40 @@
+#pragma once
+// `ptsurg run SCENARIO [--clock lockstep|realtime] [--domain N] --out DIR`: the
+// four-process loop (launcher.hpp), written out exactly as `ptsurg sim` writes a
+// run (cli/run_outputs.hpp, cli/plots.hpp, cli/staged_output.hpp): trace.csv,
+// metrics.json (plus a "dds" member: clock, QoS, services, realtime figures),
+// scenario.yaml, the plots, and logs/ with each service's log.
+//
+// Compiled into the ptsurg executable (services/launcher/CMakeLists.txt), so
+// that it can use the cli's output code; cli/main.cpp only registers it.
+
+#include "cli/commands.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+namespace ptsurg::services::launcher {
+
+struct RunCommandOptions {
+  std::string clock = "lockstep";
+  int domain = 0;
+  std::string profile = "ptsurg_shm";
+  std::string qos_file;  ///< empty: $PTSURG_QOS_FILE or deploy/qos/ptsurg_qos.xml
+  std::vector<std::string> peers;
+  double startup_timeout_s = 20.0;
+  double step_timeout_s = 10.0;
+  double grace_s = 3.0;
+};
+
+/// Adds the `run` subcommand; `add_common` adds the options it shares with
+/// `ptsurg sim` (SCENARIO, --set, --out, --force, --no-plots).
+CLI::App* add_run_subcommand(CLI::App& app, cli::RunOptions& common, RunCommandOptions& o,
+                             void (*add_common)(CLI::App&, cli::RunOptions&));
+
+/// Runs it; exit code 0, or throws (LaunchError naming the failing service →
+/// std::runtime_error, exit 1; config errors → exit 2 as for `ptsurg sim`).
+int run_run(const cli::RunOptions& common, const RunCommandOptions& o);
+
+}  // namespace ptsurg::services::launcher

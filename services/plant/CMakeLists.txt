@@ -1,0 +1,1 @@
+ptsurg_service(plant main.cpp plant_service.cpp)

@@ -1,0 +1,260 @@
+#include "services/plant/plant_service.hpp"
+
+#include "services/common/clock.hpp"
+#include "services/common/sample_checks.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace ptsurg::services {
+
+using core::Vec2;
+using core::Vec3;
+
+void PlantService::add_options(CLI::App& app) {
+  app.add_option("--require", required_,
+                 "Services that must report READY on ptsurg/heartbeat before step 0 "
+                 "(default: estimator controller)")
+      ->delimiter(',');
+}
+
+void PlantService::configure() {
+  const auto& s = scenario();
+  if (required_.empty()) required_ = {"estimator", "controller"};
+  plant_ = std::make_unique<core::sim::Plant>(s.plant_params(), s.sim.plant_substeps);
+  plant_->reset(s.initial_theta_rad, s.initial_theta_dot_rad_s);
+  actuator_ = std::make_unique<core::channels::ActuatorChannel>(s.channels, s.sim.dt_s);
+  sensor_ = std::make_unique<core::channels::SensorChannel>(s.channels, s.sim.dt_s, s.initial_theta_rad);
+  timing_ = loop_timing(s, options().qos_margin_s);
+}
+
+std::string PlantService::check_command_sample(const idl::ActuatorCommand& c, const dds::SampleInfo& info) {
+  const auto& s = scenario();
+  const std::uint64_t awaited = awaited_k_.load();
+  if (std::string reason = check_command(c, s.sim.dt_s, s.channels.u_max_nm); !reason.empty()) {
+    // A bad command from the controller for the step the plant waits for: hold the
+    // last valid command instead of waiting. From any other writer: just drop it.
+    if (controller_writer_ && *controller_writer_ == info.publication_handle && c.stamp().k() == awaited)
+      rejected_.put(c.stamp().k(), true);
+    ++commands_rejected_;
+    return reason;
+  }
+  if (c.stamp().k() < awaited) {
+    ++commands_late_;
+    return fmt::format("late: command of step {} while the plant is at step {}", c.stamp().k(), awaited);
+  }
+  if (c.stamp().k() >= steps()) {
+    ++commands_rejected_;
+    return fmt::format("step {} is beyond the run's {} steps", c.stamp().k(), steps());
+  }
+  if (!controller_writer_) controller_writer_ = info.publication_handle;
+  return {};
+}
+
+void PlantService::activate() {
+  const TimingPolicy policy = timing_policy();
+  for (const auto& t : timing_)
+    log().info("QoS {} ({})", describe(t), policy.deadline ? "applied" : "lockstep: logged, not applied");
+  measurement_writer_ = participant().writer<idl::JointMeasurement>(&timing_[0], policy);
+  truth_writer_ = participant().writer<idl::GroundTruth>(&timing_[3], policy);
+
+  command_listener_ = std::make_unique<TopicListener<idl::ActuatorCommand>>(
+      topics::kActuatorCommand, logger(),
+      [this](const idl::ActuatorCommand& c, const dds::SampleInfo& info) { return check_command_sample(c, info); },
+      [this](const idl::ActuatorCommand& c, const dds::SampleInfo&) {
+        commands_.put(c.stamp().k(), ReceivedCommand{c, monotonic_ns()});
+      });
+  command_reader_ = participant().reader<idl::ActuatorCommand>(command_listener_.get(), &timing_[2], policy);
+
+  heartbeat_listener_ = std::make_unique<TopicListener<idl::Heartbeat>>(
+      topics::kHeartbeat, logger(), nullptr, [this](const idl::Heartbeat& hb, const dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(heartbeats_mutex_);
+        heartbeats_[hb.service().to_string()] = hb.state();
+      });
+  participant().reader<idl::Heartbeat>(heartbeat_listener_.get());
+
+  safety_listener_ = std::make_unique<TopicListener<idl::SafetyCommand>>(
+      topics::kSafetyCommand, logger(), nullptr, [this](const idl::SafetyCommand& sc, const dds::SampleInfo&) {
+        switch (sc.action()) {
+          case idl::SAFETY_ACTION_HOLD:
+            hold_ = true;
+            log().warn("safety: HOLD ({}): holding the last valid command", sc.reason().to_string());
+            break;
+          case idl::SAFETY_ACTION_RESUME:
+            hold_ = false;
+            log().warn("safety: RESUME ({})", sc.reason().to_string());
+            break;
+          case idl::SAFETY_ACTION_STOP:
+            log().warn("safety: STOP ({})", sc.reason().to_string());
+            request_stop();
+            break;
+          case idl::SAFETY_ACTION_NONE: break;
+        }
+      });
+  participant().reader<idl::SafetyCommand>(safety_listener_.get());
+}
+
+std::vector<std::string> PlantService::unmatched() const {
+  std::vector<std::string> missing;
+  if (matched_count(measurement_writer_) == 0) missing.emplace_back(topics::kJointMeasurement);
+  if (matched_count(command_reader_) == 0) missing.emplace_back(topics::kActuatorCommand);
+  return missing;
+}
+
+void PlantService::wait_for_required_services() {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(options().startup_timeout_s);
+  for (;;) {
+    std::vector<std::string> missing;
+    {
+      std::lock_guard<std::mutex> lock(heartbeats_mutex_);
+      for (const auto& name : required_) {
+        auto it = heartbeats_.find(name);
+        if (it == heartbeats_.end() ||
+            (it->second != idl::SERVICE_STATE_READY && it->second != idl::SERVICE_STATE_RUNNING))
+          missing.push_back(name);
+      }
+    }
+    if (missing.empty()) return;
+    if (stop_requested()) return;
+    if (std::chrono::steady_clock::now() >= until) {
+      std::string list;
+      for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+      throw RunError(fmt::format("required service(s) not ready within {:g} s: {}", options().startup_timeout_s, list));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+void PlantService::publish_measurement(std::uint64_t k, double t) {
+  sensor_->push_truth(t, plant_->theta_rad());
+  const Vec2 y = sensor_->measure(t);
+  idl::JointMeasurement m;
+  m.stamp().k(k);
+  m.stamp().t_s(t);
+  m.y_rad(to_array<2>(y));
+  m.u_applied_nm(to_array<2>(u_applied_prev_));
+  m.stamp().wall_ns(monotonic_ns());
+  publish(measurement_writer_, m, log());
+}
+
+void PlantService::finish_step(std::uint64_t k, double t, const ReceivedCommand* cmd, StepResult r) {
+  const double dt = scenario().sim.dt_s;
+  Vec2 u = last_valid_u_;
+  if (cmd != nullptr && !hold_.load()) {
+    u = to_vec(cmd->command.u_nm());
+    last_valid_u_ = u;
+  } else {
+    r.held = true;
+    ++commands_held_;
+    if (commands_held_ <= 20 || commands_held_ % 1000 == 0)
+      log().warn("step {}: {}; holding the last valid command ({} held so far)", k,
+                 hold_.load() ? "safety hold" : "no valid command", commands_held_);
+  }
+  actuator_->push_command(t, u);
+  u_applied_prev_ = actuator_->delayed_saturated(t);  // reported with measurement k + 1
+
+  const Vec2& th = plant_->theta_rad();
+  const Vec3 tip = plant_->model().tip_position(th);
+  idl::GroundTruth g;
+  g.stamp().k(k);
+  g.stamp().t_s(t);
+  g.theta_rad(to_array<2>(th));
+  g.theta_dot_rad_s(to_array<2>(plant_->theta_dot_rad_s()));
+  g.f_a_nm(to_array<2>(actuator_->fault(t)));
+  g.f_s_rad(to_array<2>(sensor_->fault(t)));
+  g.tau_s(to_array<2>(actuator_->delay(t)));
+  g.h_s(to_array<2>(sensor_->delay(t)));
+  g.force_nm(to_array<2>(actuator_->applied_force(t)));
+  g.tip_m(to_array<3>(tip));
+  g.command_held(r.held);
+  g.commands_rejected(commands_rejected_.load());
+  g.release_jitter_ns(r.jitter_ns);
+  g.loop_latency_ns(r.held && cmd == nullptr ? -1 : r.latency_ns);
+  g.period_missed(r.period_missed);
+  g.stamp().wall_ns(monotonic_ns());
+  publish(truth_writer_, g, log());
+
+  plant_->advance(*actuator_, t, dt);
+  if (!plant_->theta_rad().allFinite() || !plant_->theta_dot_rad_s().allFinite() ||
+      plant_->theta_rad().cwiseAbs().maxCoeff() > 4.0 * M_PI)
+    throw Diverged(fmt::format("plant state (|theta| beyond 4 pi or NaN) at step {} (t = {} s)", k, t));
+  set_progress(k, t);
+  ++steps_done_;
+}
+
+void PlantService::run_lockstep() {
+  const double dt = scenario().sim.dt_s;
+  const auto step_timeout = std::chrono::duration<double>(options().step_timeout_s);
+  for (std::uint64_t k = 0; k < steps() && !stop_requested(); ++k) {
+    const double t = static_cast<double>(k) * dt;
+    awaited_k_ = k;
+    publish_measurement(k, t);
+    ReceivedCommand cmd;
+    bool got = false, rejected = false;
+    bool dummy = false;
+    const auto until = std::chrono::steady_clock::now() + step_timeout;
+    while (!got && !rejected) {
+      got = commands_.wait_take(k, cmd, std::chrono::milliseconds(5), stop_flag());
+      if (!got) rejected = rejected_.wait_take(k, dummy, std::chrono::milliseconds(0), stop_flag());
+      if (stop_requested()) return;
+      if (!got && !rejected && std::chrono::steady_clock::now() >= until)
+        throw RunError(fmt::format("no command for step {} within {:g} s: is the controller running?", k,
+                                   options().step_timeout_s));
+    }
+    finish_step(k, t, got ? &cmd : nullptr, {});
+  }
+}
+
+void PlantService::run_realtime() {
+  const double dt = scenario().sim.dt_s;
+  const auto period_ns = static_cast<std::int64_t>(std::llround(dt * 1e9));
+  const std::int64_t window_ns = period_ns * 9 / 10;
+  const std::int64_t t0_ns = monotonic_ns() + 10'000'000;  // 10 ms lead
+  for (std::uint64_t k = 0; k < steps() && !stop_requested(); ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const std::int64_t release_ns = t0_ns + static_cast<std::int64_t>(k) * period_ns;
+    StepResult r;
+    if (monotonic_ns() > release_ns + period_ns) {
+      r.period_missed = true;
+      ++periods_missed_;
+    } else {
+      sleep_until_ns(release_ns);
+    }
+    const std::int64_t start_ns = monotonic_ns();
+    r.jitter_ns = start_ns - release_ns;
+    awaited_k_ = k;
+    publish_measurement(k, t);
+    const std::int64_t sent_ns = monotonic_ns();
+    ReceivedCommand cmd;
+    const std::int64_t wait_ns = std::max<std::int64_t>(release_ns + window_ns - monotonic_ns(), 0);
+    const bool got = commands_.wait_take(k, cmd, std::chrono::nanoseconds(wait_ns), stop_flag());
+    if (stop_requested()) return;
+    if (got) r.latency_ns = cmd.received_ns - sent_ns;
+    finish_step(k, t, got ? &cmd : nullptr, r);
+  }
+}
+
+void PlantService::run() {
+  wait_for_required_services();
+  if (stop_requested()) return;
+  set_state(idl::SERVICE_STATE_RUNNING);
+  if (options().clock == ClockMode::kLockstep)
+    run_lockstep();
+  else
+    run_realtime();
+}
+
+void PlantService::deactivate() {
+  log().info("{} of {} steps; commands: {} applied, {} rejected, {} late, {} steps held; {} periods missed",
+             steps_done_, steps(), command_listener_ ? command_listener_->counters().samples.load() : 0,
+             commands_rejected_.load(), commands_late_.load(), commands_held_, periods_missed_);
+}
+
+int plant_main(int argc, char** argv) {
+  PlantService service;
+  return service.main(argc, argv);
+}
+
+}  // namespace ptsurg::services

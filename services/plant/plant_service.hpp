@@ -1,0 +1,99 @@
+#pragma once
+// The plant service: the robot's face on the bus and the loop's time master.
+//
+// Owns core::sim::Plant (RK4 of eqs. 5–7), the ActuatorChannel and SensorChannel
+// of eq. (9), and runs, per control step k (t_k = k·dt), the plant's share of
+// core/sim/simulator.cpp in the same order:
+//
+//   1. sensor.push_truth(t_k, θ); y_k = sensor.measure(t_k)    → JointMeasurement k
+//      (with u_τ(t_{k−1}), the signal the actuator applied at the previous step)
+//   2. wait for ActuatorCommand k (lockstep: indefinitely, up to --step-timeout-s;
+//      realtime: until 0.9 T_s after the period's absolute deadline)
+//   3. actuator.push_command(t_k, u_k)  — u_k is the last valid command if the
+//      command of step k is missing, non-finite or out of range (command_held)
+//   4. GroundTruth k (θ, θ̇, f_a, f_s, τ, h, F, tip, realtime diagnostics)
+//   5. plant.advance over [t_k, t_k + dt]
+//
+// Before step 0 it waits until the services named by --require report READY on
+// ptsurg/heartbeat. SafetyCommand HOLD makes it hold its last valid command,
+// RESUME lifts that, STOP ends the run.
+//
+// Inputs:  ptsurg/actuator_command, ptsurg/safety_command, ptsurg/heartbeat
+// Outputs: ptsurg/joint_measurement, ptsurg/ground_truth
+
+#include "core/channels/channels.hpp"
+#include "core/sim/plant.hpp"
+#include "services/common/service.hpp"
+#include "services/common/step_mailbox.hpp"
+#include "services/common/topic_listener.hpp"
+
+#include <map>
+#include <memory>
+#include <optional>
+
+namespace ptsurg::services {
+
+class PlantService : public Service {
+ public:
+  PlantService() : Service("plant") {}
+
+ protected:
+  void add_options(CLI::App& app) override;
+  void configure() override;
+  void activate() override;
+  std::vector<std::string> unmatched() const override;
+  void run() override;
+  void deactivate() override;
+
+ private:
+  struct ReceivedCommand {
+    idl::ActuatorCommand command;
+    std::int64_t received_ns = 0;
+  };
+  struct StepResult {
+    bool held = false;
+    std::int64_t latency_ns = 0;
+    std::int64_t jitter_ns = 0;
+    bool period_missed = false;
+  };
+
+  void wait_for_required_services();
+  std::string check_command_sample(const idl::ActuatorCommand& c, const dds::SampleInfo& info);
+  void publish_measurement(std::uint64_t k, double t);
+  /// Applies command k (or holds), publishes GroundTruth k, integrates one period.
+  void finish_step(std::uint64_t k, double t, const ReceivedCommand* cmd, StepResult r);
+  void run_lockstep();
+  void run_realtime();
+
+  std::vector<std::string> required_;
+  std::unique_ptr<core::sim::Plant> plant_;
+  std::unique_ptr<core::channels::ActuatorChannel> actuator_;
+  std::unique_ptr<core::channels::SensorChannel> sensor_;
+  std::vector<TopicTiming> timing_;
+
+  dds::DataWriter* measurement_writer_ = nullptr;
+  dds::DataWriter* truth_writer_ = nullptr;
+  dds::DataReader* command_reader_ = nullptr;
+  std::unique_ptr<TopicListener<idl::ActuatorCommand>> command_listener_;
+  std::unique_ptr<TopicListener<idl::Heartbeat>> heartbeat_listener_;
+  std::unique_ptr<TopicListener<idl::SafetyCommand>> safety_listener_;
+
+  StepMailbox<ReceivedCommand> commands_;
+  StepMailbox<bool> rejected_;  ///< steps whose command, from the controller's writer, was bad
+  std::atomic<std::uint64_t> awaited_k_{0};
+  std::optional<dds::InstanceHandle_t> controller_writer_;
+
+  std::mutex heartbeats_mutex_;
+  std::map<std::string, idl::ServiceState> heartbeats_;
+  std::atomic<bool> hold_{false};
+
+  core::Vec2 last_valid_u_ = core::Vec2::Zero();
+  core::Vec2 u_applied_prev_ = core::Vec2::Zero();  ///< u_τ(t_{k−1}), the drive's report
+  std::atomic<std::uint32_t> commands_rejected_{0};  ///< malformed, non-finite or out of range
+  std::atomic<std::uint32_t> commands_late_{0};      ///< for a step already done
+  std::uint64_t commands_held_ = 0;
+  std::uint64_t periods_missed_ = 0;
+  std::uint64_t steps_done_ = 0;
+};
+
+}  // namespace ptsurg::services

@@ -1,0 +1,1 @@
+ptsurg_service(supervisor main.cpp supervisor_service.cpp)

@@ -1,0 +1,23 @@
+# Tests of the DDS layer: the pure timing-QoS function, the XML profiles, the
+# shared-memory cleanup, the plant's command checks and the four-process
+# launcher over real DDS. Every test that talks DDS uses its own domain id and
+# the ptsurg_test participant profile (shared memory + UDPv4 bound to 127.0.0.1).
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+
+function(ptsurg_dds_test name)
+  cmake_parse_arguments(A "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${A_SOURCES} $<TARGET_OBJECTS:ptsurg_catch_main>)
+  target_link_libraries(${name} PRIVATE ${A_LIBS} Catch2::Catch2 ptsurg_warnings)
+  target_compile_definitions(${name} PRIVATE
+    PTSURG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    PTSURG_TEST_SERVICE_DIR="$<TARGET_FILE_DIR:ptsurg-plant>")
+  catch_discover_tests(${name} TEST_PREFIX "dds: " PROPERTIES TIMEOUT 90)
+endfunction()
+
+ptsurg_dds_test(test_dds_timing_qos SOURCES timing_qos_test.cpp LIBS ptsurg::timing_qos ptsurg::config)
+ptsurg_dds_test(test_dds_qos_profiles SOURCES qos_profiles_test.cpp LIBS ptsurg::services_common)
+ptsurg_dds_test(test_dds_shm_cleanup SOURCES shm_cleanup_test.cpp LIBS ptsurg::launcher)
+ptsurg_dds_test(test_dds_plant SOURCES plant_commands_test.cpp LIBS ptsurg::launcher)
+ptsurg_dds_test(test_dds_launch SOURCES launch_test.cpp LIBS ptsurg::launcher)
+

@@ -1,0 +1,184 @@
+// The four services as separate processes over real DDS (services/launcher):
+//   - a lockstep run reproduces core::sim::simulate of the same scenario in every
+//     trace column (doubles cross the wire unchanged, the loop order is the
+//     simulator's), for the observer-based controller with faults and delays
+//     acting, and for a baseline;
+//   - a service that is not there fails the run within the start-up timeout,
+//     naming it;
+//   - a controller killed mid-run fails the run naming it, and its shared-memory
+//     files do not outlive the run.
+// Each case has its own DDS domain; the ptsurg_test profile keeps traffic on
+// shared memory and 127.0.0.1.
+
+#include "config/scenario_loader.hpp"
+#include "core/sim/simulator.hpp"
+#include "services/launcher/launcher.hpp"
+#include "services/launcher/shm_cleanup.hpp"
+
+#include <catch2/catch.hpp>
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <mutex>
+#include <regex>
+#include <thread>
+
+using namespace ptsurg::services;
+using namespace ptsurg::services::launcher;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kSource = PTSURG_SOURCE_DIR;
+const std::string kStep = kSource + "/deploy/scenarios/step.yaml";
+/// Lockstep equality: the issue asks for 1e-9 in every column; it is exact by construction.
+constexpr double kTraceTolerance = 1e-9;
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "ptsurg-launch-test-XXXXXX").string();
+    REQUIRE(::mkdtemp(tmpl.data()) != nullptr);
+    path = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+LaunchOptions options(int domain, const std::vector<std::string>& overrides, const fs::path& logs) {
+  LaunchOptions o;
+  o.scenario_file = kStep;
+  o.overrides = overrides;
+  o.clock = ClockMode::kLockstep;
+  o.transport.domain_id = domain;
+  o.transport.qos_file = kSource + "/deploy/qos/ptsurg_qos.xml";
+  o.transport.profile = "ptsurg_test";
+  o.service_dir = PTSURG_TEST_SERVICE_DIR;
+  o.log_dir = logs;
+  o.startup_timeout_s = 20.0;
+  o.step_timeout_s = 10.0;
+  o.grace_s = 3.0;
+  return o;
+}
+
+void require_equal_traces(const ptsurg::core::sim::Trace& sim, const ptsurg::core::sim::Trace& dds) {
+  REQUIRE(sim.columns() == dds.columns());
+  REQUIRE(sim.rows() == dds.rows());
+  double worst = 0.0;
+  std::string worst_col;
+  for (std::size_t c = 0; c < sim.cols(); ++c)
+    for (std::size_t r = 0; r < sim.rows(); ++r) {
+      const double d = std::abs(sim.at(r, c) - dds.at(r, c));
+      if (!(d <= worst)) {  // NaN-safe
+        worst = d;
+        worst_col = sim.columns()[c] + " at row " + std::to_string(r);
+      }
+    }
+  WARN("largest |simulator - lockstep| over " << sim.rows() << " rows x " << sim.cols() << " columns: " << worst
+                                              << (worst_col.empty() ? "" : " (" + worst_col + ")"));
+  CHECK(worst <= kTraceTolerance);
+}
+
+void run_and_compare(int domain, const std::vector<std::string>& overrides) {
+  TempDir logs;
+  const auto scenario = ptsurg::config::load_scenario(kStep, overrides);
+  const auto sim = ptsurg::core::sim::simulate(scenario);
+  LaunchResult r;
+  try {
+    r = launch(scenario, options(domain, overrides, logs.path));
+  } catch (const LaunchError& e) {
+    FAIL("launch failed (" << e.service() << "): " << e.what());
+  }
+  require_equal_traces(sim.trace, r.trace);
+  CHECK(r.metrics.tracking_rms_rad(0) == sim.metrics.tracking_rms_rad(0));
+  CHECK(r.metrics.effort_rms(1) == sim.metrics.effort_rms(1));
+  CHECK(r.commands_held == 0);
+  CHECK(r.commands_rejected == 0);
+  REQUIRE(r.services.size() == 4);
+  for (const auto& s : r.services) {
+    INFO(s.name << ": " << s.exit);
+    CHECK(s.ok);
+  }
+  CHECK(r.supervisor_report.find("\"ptsurg/actuator_command\"") != std::string::npos);
+}
+
+}  // namespace
+
+TEST_CASE("lockstep run equals the simulator: step scenario with ptftc", "[dds][launch][lockstep]") {
+  run_and_compare(42, {"sim.duration_s=2"});
+}
+
+TEST_CASE("lockstep run equals the simulator: faults and delays acting", "[dds][launch][lockstep]") {
+  // The step scenario's actuator and sensor faults moved into the first second;
+  // τ(t), h(t) and ω(t) of the scenario act throughout.
+  run_and_compare(43, {"sim.duration_s=1", "channels.actuator_fault_nm[0].onset_s=0.3",
+                       "channels.actuator_fault_nm[1].onset_s=0.3", "channels.sensor_fault_rad[0].onset_s=0.5",
+                       "channels.sensor_fault_rad[1].onset_s=0.5", "reference.steps[1].t_s=0.6"});
+}
+
+TEST_CASE("lockstep run equals the simulator: pid baseline without observer", "[dds][launch][lockstep]") {
+  run_and_compare(44, {"sim.duration_s=1", "controller.kind=pid"});
+}
+
+TEST_CASE("a missing service fails the launcher within its timeout and is named", "[dds][launch]") {
+  TempDir logs;
+  const std::vector<std::string> overrides{"sim.duration_s=0.5"};
+  auto o = options(45, overrides, logs.path);
+  o.services = {"plant", "controller", "supervisor"};  // no estimator
+  o.startup_timeout_s = 4.0;
+  const auto scenario = ptsurg::config::load_scenario(kStep, overrides);
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    launch(scenario, o);
+    FAIL("the run succeeded without an estimator");
+  } catch (const LaunchError& e) {
+    CHECK(e.service() == "estimator");
+    CHECK_THAT(e.what(), Catch::Contains("estimator did not appear within 4 s"));
+  }
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  CHECK(waited >= 4.0);
+  CHECK(waited < 4.0 + 10.0);  // the timeout, plus stopping the others
+}
+
+TEST_CASE("a killed controller fails the run naming it and leaves no shared memory", "[dds][launch]") {
+  TempDir logs;
+  const std::vector<std::string> overrides{"sim.duration_s=120"};  // far longer than the test
+  auto o = options(46, overrides, logs.path);
+  std::mutex m;
+  int controller_pid = 0;
+  std::atomic<bool> ready{false};
+  o.on_event = [&](const std::string& line) {
+    std::smatch match;
+    static const std::regex started("started controller \\(pid ([0-9]+)\\)");
+    std::lock_guard<std::mutex> lock(m);
+    if (std::regex_search(line, match, started)) controller_pid = std::stoi(match[1]);
+    if (line.find("all services ready") != std::string::npos) ready = true;
+  };
+  std::thread killer([&] {
+    for (int i = 0; i < 3000 && !ready; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // mid-run
+    std::lock_guard<std::mutex> lock(m);
+    if (controller_pid > 0) ::kill(controller_pid, SIGKILL);
+  });
+  const auto scenario = ptsurg::config::load_scenario(kStep, overrides);
+  std::string service, message;
+  try {
+    launch(scenario, o);
+  } catch (const LaunchError& e) {
+    service = e.service();
+    message = e.what();
+  }
+  killer.join();
+  REQUIRE(ready);
+  CHECK(service == "controller");
+  CHECK_THAT(message, Catch::Contains("controller crashed (killed by signal 9"));
+  // The launcher removed the killed controller's segments and ports.
+  const ShmCleanup left = clean_zombie_shm("/dev/shm", std::chrono::seconds(0));
+  CHECK(left.removed.empty());
+}

@@ -1,0 +1,165 @@
+// The plant never applies a non-finite, out-of-range or malformed command: it
+// drops the sample with a counter and a log line, and the run goes on. A bad
+// sample from another writer does not disturb the step at all (the controller's
+// valid command is applied); a bad command from the controller itself makes the
+// plant hold its last valid command for that step and flag it.
+//
+// The real ptsurg-plant runs as a process; this test plays the controller (and a
+// second, faulty writer) over DDS on its own domain.
+
+#include "services/common/dds_participant.hpp"
+#include "services/common/service.hpp"
+#include "services/common/step_mailbox.hpp"
+#include "services/common/topic_listener.hpp"
+#include "services/launcher/child_process.hpp"
+#include "services/launcher/shm_cleanup.hpp"
+
+#include <catch2/catch.hpp>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <thread>
+
+using namespace ptsurg::services;
+namespace fs = std::filesystem;
+namespace idl = ptsurg::idl;
+
+namespace {
+
+const std::string kSource = PTSURG_SOURCE_DIR;
+constexpr int kDomain = 47;
+constexpr std::uint64_t kSteps = 50;
+constexpr double kDt = 1e-3;
+
+/// u_k = [0.01 k, -0.01 k]: distinct per step, inside the saturation level.
+idl::ActuatorCommand command(std::uint64_t k) {
+  idl::ActuatorCommand c;
+  c.stamp().k(k);
+  c.stamp().t_s(static_cast<double>(k) * kDt);
+  c.controller("test");
+  const double u = 0.01 * static_cast<double>(k);
+  c.u_nm({u, -u});
+  c.u_s_nm({u, -u});
+  return c;
+}
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "ptsurg-plant-test-XXXXXX").string();
+    REQUIRE(::mkdtemp(tmpl.data()) != nullptr);
+    path = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("the plant rejects bad commands without disturbing the run", "[dds][plant]") {
+  TempDir dir;
+  TransportOptions t;
+  t.domain_id = kDomain;
+  t.qos_file = kSource + "/deploy/qos/ptsurg_qos.xml";
+  t.profile = "ptsurg_test";
+  auto log = make_logger("plant_test", "warn");
+
+  // No delays, faults or disturbance: the applied force of step k is sat(u_k).
+  std::vector<std::string> argv{std::string(PTSURG_TEST_SERVICE_DIR) + "/ptsurg-plant",
+                                "--config", kSource + "/deploy/scenarios/step.yaml",
+                                "--set", "sim.duration_s=0.05",
+                                "--domain", std::to_string(kDomain),
+                                "--profile", "ptsurg_test",
+                                "--qos-file", t.qos_file,
+                                "--require", "controller",
+                                "--startup-timeout-s", "20",
+                                "--step-timeout-s", "10"};
+  for (const char* key : {"input_delay_s", "output_delay_s", "disturbance_nm", "actuator_fault_nm", "sensor_fault_rad"})
+    for (int j = 0; j < 2; ++j)
+      for (const char* field : {"offset", "amplitude"}) {
+        argv.push_back("--set");
+        argv.push_back(fmt::format("channels.{}[{}].{}=0", key, j, field));
+      }
+
+  StepMailbox<idl::JointMeasurement> measurements(128);
+  StepMailbox<idl::GroundTruth> truths(128);
+  TopicListener<idl::JointMeasurement> meas_listener(
+      topics::kJointMeasurement, log, nullptr,
+      [&](const idl::JointMeasurement& m, const eprosima::fastdds::dds::SampleInfo&) { measurements.put(m.stamp().k(), m); });
+  TopicListener<idl::GroundTruth> truth_listener(
+      topics::kGroundTruth, log, nullptr,
+      [&](const idl::GroundTruth& g, const eprosima::fastdds::dds::SampleInfo&) { truths.put(g.stamp().k(), g); });
+
+  auto controller = std::make_unique<Participant>("ptsurg_test_controller", t, log);
+  auto intruder = std::make_unique<Participant>("ptsurg_test_intruder", t, log);
+  auto* cmd_writer = controller->writer<idl::ActuatorCommand>();
+  auto* bad_writer = intruder->writer<idl::ActuatorCommand>();
+  auto* hb_writer = controller->writer<idl::Heartbeat>();
+  controller->reader<idl::JointMeasurement>(&meas_listener);
+  controller->reader<idl::GroundTruth>(&truth_listener);
+
+  launcher::ChildProcess plant("plant", argv, dir.path / "plant.log");
+
+  idl::Heartbeat hb;
+  hb.service("controller");
+  hb.state(idl::SERVICE_STATE_READY);
+  hb_writer->write(&hb);
+
+  std::atomic<bool> never{false};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::uint64_t k = 0; k < kSteps; ++k) {
+    idl::JointMeasurement m;
+    INFO("step " << k << "; plant log: " << launcher::tail_of(dir.path / "plant.log", 3));
+    REQUIRE(measurements.wait_take(k, m, std::chrono::seconds(20), never));
+    if (k == 10) {  // three bad samples for step 10 from another writer, then the good one
+      idl::ActuatorCommand c = command(k);
+      c.u_nm({nan, 0.0});
+      bad_writer->write(&c);
+      c = command(k);
+      c.stamp().t_s(0.5);  // source time of another step
+      bad_writer->write(&c);
+      c = command(k);
+      c.u_s_nm({13.0, 0.0});  // above u_max = 12 N m: not a saturated command
+      bad_writer->write(&c);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    idl::ActuatorCommand c = command(k);
+    if (k == 20) c.u_nm({nan, nan});        // the controller itself: non-finite
+    if (k == 30) c.u_nm({1.0e6, 0.0});      // the controller itself: out of range
+    cmd_writer->write(&c);
+  }
+
+  std::vector<idl::GroundTruth> g(kSteps);
+  for (std::uint64_t k = 0; k < kSteps; ++k) {
+    INFO("step " << k);
+    REQUIRE(truths.wait_take(k, g[k], std::chrono::seconds(10), never));
+  }
+  const auto status = plant.wait_for(std::chrono::seconds(10));
+  REQUIRE(status);
+  CHECK(status->ok());
+
+  for (std::uint64_t k = 0; k < kSteps; ++k) {
+    INFO("step " << k);
+    const bool held = k == 20 || k == 30;
+    CHECK(g[k].command_held() == held);
+    const double u_applied = 0.01 * static_cast<double>(held ? k - 1 : k);
+    CHECK(g[k].force_nm()[0] == Approx(u_applied).margin(1e-15));
+    CHECK(g[k].force_nm()[1] == Approx(-u_applied).margin(1e-15));
+    CHECK(std::isfinite(g[k].theta_rad()[0]));
+    CHECK(std::isfinite(g[k].theta_rad()[1]));
+  }
+  CHECK(g[9].commands_rejected() == 0);
+  CHECK(g[10].commands_rejected() == 3);
+  CHECK(g[kSteps - 1].commands_rejected() == 5);
+  const std::string plant_log = launcher::tail_of(dir.path / "plant.log", 200);
+  CHECK(plant_log.find("u_nm is not finite") != std::string::npos);
+  CHECK(plant_log.find("does not belong to step 10") != std::string::npos);
+  CHECK(plant_log.find("exceeds the saturation level") != std::string::npos);
+  CHECK(plant_log.find("beyond 1000 x u_max") != std::string::npos);
+  CHECK(plant_log.find("2 steps held") != std::string::npos);
+}

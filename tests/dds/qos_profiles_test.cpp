@@ -1,0 +1,108 @@
+// The XML profiles of deploy/qos/ptsurg_qos.xml load, say what they promise
+// (reliability, durability, history, transports), and the endpoints the services
+// create carry the deadline and lifespan computed from the delay model.
+
+#include "services/common/dds_participant.hpp"
+#include "services/common/service.hpp"
+
+#include <catch2/catch.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+#include <memory>
+
+using namespace ptsurg::services;
+namespace idl = ptsurg::idl;
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+
+const std::string kQosFile = std::string(PTSURG_SOURCE_DIR) + "/deploy/qos/ptsurg_qos.xml";
+constexpr int kDomain = 41;
+
+fdds::DomainParticipantQos participant_qos(const std::string& profile) {
+  auto* f = fdds::DomainParticipantFactory::get_instance();
+  REQUIRE(f->load_XML_profiles_file(kQosFile) == ReturnCode_t::RETCODE_OK);
+  fdds::DomainParticipantQos q;
+  REQUIRE(f->get_participant_qos_from_profile(profile, q) == ReturnCode_t::RETCODE_OK);
+  return q;
+}
+
+}  // namespace
+
+TEST_CASE("participant profiles choose their transports", "[qos][xml]") {
+  using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
+  using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+
+  const auto shm = participant_qos("ptsurg_shm");
+  CHECK_FALSE(shm.transport().use_builtin_transports);
+  REQUIRE(shm.transport().user_transports.size() == 1);
+  CHECK(std::dynamic_pointer_cast<SharedMemTransportDescriptor>(shm.transport().user_transports[0]) != nullptr);
+
+  const auto udp = participant_qos("ptsurg_udp");
+  CHECK_FALSE(udp.transport().use_builtin_transports);
+  REQUIRE(udp.transport().user_transports.size() == 2);
+
+  // CI: shared memory, and UDP only on the loopback interface, unicast discovery to it.
+  const auto test = participant_qos("ptsurg_test");
+  CHECK_FALSE(test.transport().use_builtin_transports);
+  bool has_shm = false, has_loopback_udp = false;
+  for (const auto& t : test.transport().user_transports) {
+    if (std::dynamic_pointer_cast<SharedMemTransportDescriptor>(t)) has_shm = true;
+    if (auto u = std::dynamic_pointer_cast<UDPv4TransportDescriptor>(t)) {
+      REQUIRE(u->interfaceWhiteList.size() == 1);
+      CHECK(u->interfaceWhiteList[0] == "127.0.0.1");
+      has_loopback_udp = true;
+    }
+  }
+  CHECK(has_shm);
+  CHECK(has_loopback_udp);
+  REQUIRE(test.wire_protocol().builtin.initialPeersList.size() == 1);
+}
+
+TEST_CASE("loop endpoints get the computed deadline and lifespan; static QoS from XML", "[qos][xml][dds]") {
+  TransportOptions t;
+  t.domain_id = kDomain;
+  t.qos_file = kQosFile;
+  t.profile = "ptsurg_test";
+  Participant p("ptsurg_qos_test", t, make_logger("qos_test", "warn"));
+
+  const TopicTiming timing = topic_timing(topics::kActuatorCommand, 1e-3, {0.05, 0.35}, 0.002);
+  fdds::DataWriter* w = p.writer<idl::ActuatorCommand>(&timing, TimingPolicy{true, true});
+  REQUIRE(w != nullptr);
+  const fdds::DataWriterQos wq = w->get_qos();
+  CHECK(wq.deadline().period.to_ns() == 303'000'000);  // 1 ms + (350 − 50) ms + 2 ms
+  CHECK(wq.lifespan().duration.to_ns() == 352'000'000);
+  CHECK(wq.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS);
+  CHECK(wq.durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  CHECK(wq.history().kind == fdds::KEEP_LAST_HISTORY_QOS);
+  CHECK(wq.history().depth == 1000);
+
+  fdds::DataReader* r = p.reader<idl::ActuatorCommand>(nullptr, &timing, TimingPolicy{true, false});
+  REQUIRE(r != nullptr);
+  const fdds::DataReaderQos rq = r->get_qos();
+  CHECK(rq.deadline().period.to_ns() == 303'000'000);
+  CHECK(rq.lifespan().duration == eprosima::fastrtps::c_TimeInfinite);
+
+  // The heartbeat keeps one sample per service.
+  fdds::DataWriter* hb = p.writer<idl::Heartbeat>();
+  CHECK(hb->get_qos().history().depth == 1);
+  CHECK(hb->get_qos().deadline().period == eprosima::fastrtps::c_TimeInfinite);
+}
+
+TEST_CASE("a missing profile or file is a clear error", "[qos][xml]") {
+  TransportOptions t;
+  t.domain_id = kDomain;
+  t.qos_file = kQosFile;
+  t.profile = "no_such_profile";
+  CHECK_THROWS_WITH(Participant("x", t, make_logger("qos_test2", "warn")),
+                    Catch::Contains("no participant profile 'no_such_profile'"));
+  t.qos_file = "/nonexistent/ptsurg_qos.xml";
+  CHECK_THROWS_WITH(Participant("x", t, make_logger("qos_test3", "warn")), Catch::Contains("does not exist"));
+  t.qos_file = kQosFile;
+  t.profile = "ptsurg_test";
+  t.peers = {"not-an-address"};
+  CHECK_THROWS_WITH(Participant("x", t, make_logger("qos_test4", "warn")), Catch::Contains("not an IPv4 address"));
+}
