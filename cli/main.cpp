@@ -9,6 +9,9 @@
 #include "config/scenario_loader.hpp"
 #include "core/common.hpp"
 #include "core/sim/simulator.hpp"
+#ifdef PTSURG_WITH_DDS
+#include "services/launcher/run_command.hpp"
+#endif
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -92,6 +95,12 @@ int main(int argc, char** argv) {
       "DIR/comparison.json and comparison plots; print a side-by-side table.");
   add_run_options(*compare, compare_opts);
 
+#ifdef PTSURG_WITH_DDS
+  ptsurg::cli::RunOptions run_opts;
+  ptsurg::services::launcher::RunCommandOptions dds_opts;
+  CLI::App* run = ptsurg::services::launcher::add_run_subcommand(app, run_opts, dds_opts, add_run_options);
+#endif
+
   // CLI11 reports an unknown subcommand as "A subcommand is required": name it.
   if (argc > 1 && argv[1][0] != '-') {
     std::string names;
@@ -118,6 +127,9 @@ int main(int argc, char** argv) {
       if (!controller.empty() || sim->count("--controller") > 0) sim_opts.controller = controller;
       return ptsurg::cli::run_sim(sim_opts);
     }
+#ifdef PTSURG_WITH_DDS
+    if (run->parsed()) return ptsurg::services::launcher::run_run(run_opts, dds_opts);
+#endif
     return ptsurg::cli::run_compare(compare_opts);
   } catch (const ptsurg::cli::UsageError& e) {
     return fail(kExitBadInput, e.what());

@@ -21,3 +21,9 @@ ptsurg_dds_test(test_dds_shm_cleanup SOURCES shm_cleanup_test.cpp LIBS ptsurg::l
 ptsurg_dds_test(test_dds_plant SOURCES plant_commands_test.cpp LIBS ptsurg::launcher)
 ptsurg_dds_test(test_dds_launch SOURCES launch_test.cpp LIBS ptsurg::launcher)
 
+# `ptsurg run` through the command line (needs the ptsurg executable).
+if(TARGET ptsurg)
+  add_test(NAME dds.cli_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_run_cli.sh $<TARGET_FILE:ptsurg>
+                                    ${PROJECT_SOURCE_DIR} 48)
+  set_tests_properties(dds.cli_run PROPERTIES TIMEOUT 120)
+endif()
