@@ -7,9 +7,14 @@
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include <csignal>
-#include <cmath>
+#include <sched.h>
+#include <sys/mman.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <csignal>
+#include <cstring>
 
 namespace ptsurg::services {
 
@@ -112,8 +117,28 @@ void Service::wait_ready() {
   }
 }
 
+namespace {
+
+/// SCHED_FIFO for the process, before the DDS threads are created (they inherit it).
+void apply_rt_priority(int priority, spdlog::logger& log) {
+  if (priority <= 0) return;
+  sched_param p{};
+  p.sched_priority = priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &p) != 0) {
+    log.warn("--rt-priority {}: SCHED_FIFO refused ({}); running with normal scheduling", priority,
+             std::strerror(errno));
+    return;
+  }
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+    log.warn("--rt-priority: memory not locked ({})", std::strerror(errno));
+  log.info("SCHED_FIFO priority {}", priority);
+}
+
+}  // namespace
+
 int Service::lifecycle() {
   configure();
+  apply_rt_priority(options_.rt_priority, *log_);
   participant_ = std::make_unique<Participant>("ptsurg_" + name_, options_.transport, log_);
   heartbeat_writer_ = participant_->writer<idl::Heartbeat>();
   set_state(idl::SERVICE_STATE_CONFIGURED,
@@ -170,6 +195,9 @@ int Service::main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 3600.0));
   app.add_option("--step-timeout-s", options_.step_timeout_s, "Lockstep: longest wait for one step's sample")
       ->check(CLI::Range(0.01, 3600.0));
+  app.add_option("--rt-priority", options_.rt_priority,
+                 "Run with SCHED_FIFO at this priority (1-99; needs the privilege; 0: normal scheduling)")
+      ->check(CLI::Range(0, 99));
   app.add_option("--log-level", options_.log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   add_options(app);

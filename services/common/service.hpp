@@ -17,7 +17,7 @@
 // Common options (the same scenario flags as `ptsurg sim`):
 //   --config FILE  --set KEY=VALUE ...  --domain N  --clock lockstep|realtime
 //   --qos-file FILE  --profile NAME  --peer ADDR ...  --qos-margin-s S
-//   --startup-timeout-s S  --step-timeout-s S  --log-level LEVEL
+//   --startup-timeout-s S  --step-timeout-s S  --log-level LEVEL  --rt-priority N
 // Exit codes: 0 finished or stopped by a signal, 1 runtime failure (DDS, a peer
 // lost or never seen), 2 bad input (options, scenario), 3 the plant diverged.
 
@@ -57,6 +57,7 @@ struct ServiceOptions {
   double startup_timeout_s = 30.0;     ///< longest wait for peers to match / appear
   double step_timeout_s = 10.0;        ///< lockstep: longest wait for the sample of the next step
   std::string log_level = "info";
+  int rt_priority = 0;                 ///< SCHED_FIFO priority of the whole process (0: normal scheduling)
 };
 
 /// A failure of the run (exit 1).

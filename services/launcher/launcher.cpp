@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <sched.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -138,7 +139,7 @@ RealtimeStats realtime_stats(const StepRecord<idl::GroundTruth>& truths) {
 }
 
 /// One trace row from the four samples of step k, computed as in core/sim/simulator.cpp.
-void fill_row(const std::vector<std::string>& columns, const idl::JointMeasurement& m, const idl::StateEstimate& e,
+void fill_row(const std::vector<std::string>& columns, double t_s, const idl::JointMeasurement& m, const idl::StateEstimate& e,
               const idl::ActuatorCommand& c, const idl::GroundTruth& g, std::vector<double>& row) {
   const bool obs = e.observer_active();
   const Vec2 th = to_vec(g.theta_rad()), thd = to_vec(g.theta_dot_rad_s());
@@ -150,7 +151,7 @@ void fill_row(const std::vector<std::string>& columns, const idl::JointMeasureme
   const Vec2 fs_true = y - th;
   const Vec2 err = th - r;
   const std::map<std::string, double> v{
-      {"t_s", m.stamp().t_s()},
+      {"t_s", t_s},
       {"r_1", r(0)}, {"r_2", r(1)},
       {"theta_1", th(0)}, {"theta_2", th(1)},
       {"theta_dot_1", thd(0)}, {"theta_dot_2", thd(1)},
@@ -183,7 +184,8 @@ void fill_row(const std::vector<std::string>& columns, const idl::JointMeasureme
   }
 }
 
-core::sim::Trace build_trace(const Recorder& rec, ClockMode clock, std::size_t steps, std::size_t& filled) {
+core::sim::Trace build_trace(const Recorder& rec, ClockMode clock, std::size_t steps, double dt_s,
+                             std::size_t& filled) {
   core::sim::Trace trace(core::sim::trace_columns());
   trace.reserve_rows(steps);
   std::vector<double> row(trace.cols());
@@ -194,20 +196,28 @@ core::sim::Trace build_trace(const Recorder& rec, ClockMode clock, std::size_t s
   const idl::StateEstimate* last_e = nullptr;
   const idl::ActuatorCommand* last_c = nullptr;
   filled = 0;
+  const idl::JointMeasurement* last_m = nullptr;
+  const idl::GroundTruth* last_g = nullptr;
   for (std::size_t k = 0; k < steps; ++k) {
-    if (!M.present[k] || !G.present[k])
-      throw LaunchError("plant", fmt::format("step {}: the recorder has no {} from the plant", k,
-                                             !M.present[k] ? "JointMeasurement" : "GroundTruth"));
+    if (M.present[k]) last_m = &M.samples[k];
     if (E.present[k]) last_e = &E.samples[k];
     if (C.present[k]) last_c = &C.samples[k];
-    if (!E.present[k] || !C.present[k]) {
-      if (clock == ClockMode::kLockstep || last_e == nullptr || last_c == nullptr)
-        throw LaunchError(!E.present[k] ? "estimator" : "controller",
-                          fmt::format("step {}: the recorder has no {}", k,
-                                      !E.present[k] ? "StateEstimate" : "ActuatorCommand"));
-      ++filled;  // realtime: a skipped step; the previous estimate / command held
+    if (G.present[k]) last_g = &G.samples[k];
+    const bool complete = M.present[k] && E.present[k] && C.present[k] && G.present[k];
+    if (!complete) {
+      // Lockstep has every step of every topic; realtime may skip one (the estimator
+      // or controller took a newer sample), and then the previous one is held.
+      const char* missing = !M.present[k] ? "JointMeasurement" : !E.present[k] ? "StateEstimate"
+                            : !C.present[k] ? "ActuatorCommand" : "GroundTruth";
+      const char* from = !M.present[k] || (!G.present[k] && E.present[k] && C.present[k]) ? "plant"
+                         : !E.present[k] ? "estimator" : "controller";
+      if (clock == ClockMode::kLockstep || !last_m || !last_e || !last_c || !last_g)
+        throw LaunchError(from, fmt::format("step {}: the recorder has no {} (from the {})", k, missing, from));
+      ++filled;
     }
-    fill_row(trace.columns(), M.samples[k], *last_e, *last_c, G.samples[k], row);
+    const idl::JointMeasurement& m = *last_m;
+    const idl::GroundTruth& g = *last_g;
+    fill_row(trace.columns(), static_cast<double>(k) * dt_s, m, *last_e, *last_c, g, row);  // t_k as the simulator
     trace.append(row.begin(), row.end());
   }
   return trace;
@@ -239,6 +249,21 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
   std::error_code ec;
   if (!fs::is_directory(o.log_dir, ec)) throw LaunchError("", "log directory " + o.log_dir.string() + " does not exist");
 
+  struct Priority {  // SCHED_FIFO for the recorder while the run lasts, if asked
+    bool raised = false;
+    ~Priority() {
+      sched_param normal{};
+      if (raised) sched_setscheduler(0, SCHED_OTHER, &normal);
+    }
+  } priority;
+  if (o.rt_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = o.rt_priority;
+    priority.raised = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
+    if (!priority.raised)
+      say(fmt::format("warning: --rt-priority {}: SCHED_FIFO refused for the recorder", o.rt_priority));
+  }
+
   std::vector<ChildProcess> children;
   children.reserve(o.services.size());
   std::unique_ptr<Recorder> recorder = std::make_unique<Recorder>(o.transport, steps, log);
@@ -263,7 +288,8 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
              {"--profile", o.transport.profile},
              {"--qos-margin-s", fmt::format("{}", o.qos_margin_s)},
              {"--startup-timeout-s", fmt::format("{}", o.startup_timeout_s)},
-             {"--step-timeout-s", fmt::format("{}", o.step_timeout_s)}}) {
+             {"--step-timeout-s", fmt::format("{}", o.step_timeout_s)},
+             {"--rt-priority", std::to_string(o.rt_priority)}}) {
       argv.push_back(flag);
       argv.push_back(value);
     }
@@ -350,15 +376,22 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
       last = p;
       last_change = Clock::now();
     }
-    if (p.truths >= steps) {
-      if (!plant_done_at) {
-        plant_done_at = Clock::now();
-        result.wall_s = std::chrono::duration<double>(*plant_done_at - t_start).count();
-      }
-      if (p.min() >= steps) break;
-      // realtime: the estimator or controller skipped steps; their last one closes the run
-      if (p.measurements >= steps && p.last_estimate && p.last_command) break;
-      if (Clock::now() - *plant_done_at > std::chrono::seconds(2)) break;
+    if (p.truths >= steps && !plant_done_at) {
+      plant_done_at = Clock::now();
+      result.wall_s = std::chrono::duration<double>(*plant_done_at - t_start).count();
+    }
+    if (p.min() >= steps) break;
+    // The services are done (they end after their last step): whatever is missing
+    // was skipped (realtime) or lost by the recorder; build_trace decides.
+    const auto seen = recorder->services();
+    bool all_finished = true;
+    for (const auto& name : service_names()) {
+      auto it = seen.find(name);
+      all_finished = all_finished && it != seen.end() && it->second.state == idl::SERVICE_STATE_FINISHED;
+    }
+    if (all_finished && Clock::now() - last_change > std::chrono::milliseconds(500)) {
+      if (!plant_done_at) result.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+      break;
     }
     if (stop_flag().load()) throw LaunchError("", fmt::format("interrupted at step {}", p.truths));
     if (Clock::now() - last_change > stall_limit) {
@@ -400,7 +433,7 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
   }
 
   // ---- outputs
-  result.trace = build_trace(*recorder, o.clock, steps, result.rows_filled);
+  result.trace = build_trace(*recorder, o.clock, steps, scenario.sim.dt_s, result.rows_filled);
   const auto& G = recorder->truths();
   for (std::size_t k = 0; k < steps; ++k) {
     if (G.samples[k].command_held()) ++result.commands_held;

@@ -59,6 +59,7 @@ struct LaunchOptions {
   double step_timeout_s = 10.0;
   double grace_s = 3.0;
   double qos_margin_s = 0.005;
+  int rt_priority = 0;                    ///< --rt-priority of every service (0: normal scheduling)
   /// Progress lines for the user ("started controller (pid 123)"); may be empty.
   std::function<void(const std::string&)> on_event;
 };

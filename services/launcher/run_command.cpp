@@ -41,6 +41,9 @@ CLI::App* add_run_subcommand(CLI::App& app, cli::RunOptions& common, RunCommandO
       ->check(CLI::Range(0.5, 3600.0));
   run->add_option("--step-timeout-s", o.step_timeout_s, "Longest wait for one step of the loop")
       ->check(CLI::Range(0.05, 3600.0));
+  run->add_option("--rt-priority", o.rt_priority,
+                  "Realtime: run every service with SCHED_FIFO at this priority (needs the privilege)")
+      ->check(CLI::Range(0, 99));
   run->add_option("--grace-s", o.grace_s, "Wait after SIGTERM before SIGKILL when stopping the services")
       ->check(CLI::Range(0.0, 60.0));
   return run;
@@ -118,6 +121,7 @@ int run_run(const cli::RunOptions& common, const RunCommandOptions& o) {
   lo.startup_timeout_s = o.startup_timeout_s;
   lo.step_timeout_s = o.step_timeout_s;
   lo.grace_s = o.grace_s;
+  lo.rt_priority = o.rt_priority;
   lo.on_event = [](const std::string& line) { std::fprintf(stderr, "ptsurg: %s\n", line.c_str()); };
 
   LaunchResult r;

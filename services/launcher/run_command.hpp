@@ -26,6 +26,7 @@ struct RunCommandOptions {
   double startup_timeout_s = 20.0;
   double step_timeout_s = 10.0;
   double grace_s = 3.0;
+  int rt_priority = 0;
 };
 
 /// Adds the `run` subcommand; `add_common` adds the options it shares with

@@ -21,13 +21,13 @@ void SupervisorService::configure() { timing_ = loop_timing(scenario(), options(
 
 template <class T>
 void SupervisorService::watch(const TopicTiming* timing, std::function<std::string(const T&)> check) {
-  Watch w;
-  w.topic = TopicTraits<T>::name;
+  auto w = std::make_unique<Watch>();
+  w->topic = TopicTraits<T>::name;
   const bool stepped = TopicTraits<T>::kind == EndpointKind::kLoop;
-  if (stepped) w.steps = std::make_unique<StepTrack>();
-  StepTrack* track = w.steps.get();
+  if (stepped) w->steps = std::make_unique<StepTrack>();
+  StepTrack* track = w->steps.get();
   auto listener = std::make_unique<TopicListener<T>>(
-      w.topic, logger(),
+      w->topic, logger(),
       [check, track](const T& sample, const dds::SampleInfo&) {
         std::string r = check ? check(sample) : std::string();
         if constexpr (TopicTraits<T>::kind == EndpointKind::kLoop) {
@@ -44,9 +44,9 @@ void SupervisorService::watch(const TopicTiming* timing, std::function<std::stri
         return r;
       },
       nullptr);
-  w.counters = &listener->counters();
-  w.reader = participant().reader<T>(listener.get(), timing, timing_policy());
-  w.listener = std::move(listener);
+  w->counters = &listener->counters();
+  w->reader = participant().reader<T>(listener.get(), timing, timing_policy());
+  w->listener = std::move(listener);
   watches_.push_back(std::move(w));
 }
 
@@ -79,8 +79,9 @@ void SupervisorService::activate() {
     seen.stale_reported = false;
     if (hb.service().to_string() == "plant" &&
         (hb.state() == idl::SERVICE_STATE_FINISHED || hb.state() == idl::SERVICE_STATE_STOPPED ||
-         hb.state() == idl::SERVICE_STATE_FAULT))
-      plant_done_ = true;
+         hb.state() == idl::SERVICE_STATE_FAULT) &&
+        !plant_done_.exchange(true))
+      snapshot_at_finish();
     return std::string();
   });
 }
@@ -88,7 +89,7 @@ void SupervisorService::activate() {
 std::vector<std::string> SupervisorService::unmatched() const {
   std::vector<std::string> missing;
   for (const auto& w : watches_)
-    if (w.steps && matched_count(w.reader) == 0) missing.push_back(w.topic);
+    if (w->steps && matched_count(w->reader) == 0) missing.push_back(w->topic);
   return missing;
 }
 
@@ -116,16 +117,26 @@ void SupervisorService::run() {
   for (int i = 0; i < 10 && !stop_requested(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
 }
 
+void SupervisorService::snapshot_at_finish() {
+  for (auto& w : watches_) w->deadline_at_finish = static_cast<std::int64_t>(w->counters->deadline_missed.load());
+}
+
+std::uint64_t SupervisorService::deadline_missed(const Watch& w) {
+  const std::int64_t at_finish = w.deadline_at_finish.load();
+  return at_finish >= 0 ? static_cast<std::uint64_t>(at_finish) : w.counters->deadline_missed.load();
+}
+
 std::string SupervisorService::report_json() const {
   std::string out = "{\n  \"topics\": {";
   bool first = true;
-  for (const auto& w : watches_) {
+  for (const auto& wp : watches_) {
+    const Watch& w = *wp;
     const TopicCounters& c = *w.counters;
     out += fmt::format(
         "{}\n    \"{}\": {{\"samples\": {}, \"rejected\": {}, \"lost\": {}, \"step_gaps\": {}, "
         "\"out_of_order\": {}, \"deadline_missed\": {}, \"liveliness_changes\": {}, \"incompatible_qos\": {}}}",
         first ? "" : ",", w.topic, c.samples.load(), c.rejected.load(), c.lost.load(),
-        w.steps ? w.steps->gaps.load() : 0, w.steps ? w.steps->out_of_order.load() : 0, c.deadline_missed.load(),
+        w.steps ? w.steps->gaps.load() : 0, w.steps ? w.steps->out_of_order.load() : 0, deadline_missed(w),
         c.liveliness_changes.load(), c.incompatible_qos.load());
     first = false;
   }
@@ -145,12 +156,13 @@ std::string SupervisorService::report_json() const {
 }
 
 void SupervisorService::deactivate() {
-  for (const auto& w : watches_) {
+  for (const auto& wp : watches_) {
+    const Watch& w = *wp;
     const TopicCounters& c = *w.counters;
     if (c.samples.load() == 0 && c.rejected.load() == 0) continue;
     log().info("{}: {} samples, {} rejected, {} lost, {} step gaps, {} deadline misses, {} liveliness changes",
                w.topic, c.samples.load(), c.rejected.load(), c.lost.load(), w.steps ? w.steps->gaps.load() : 0,
-               c.deadline_missed.load(), c.liveliness_changes.load());
+               deadline_missed(w), c.liveliness_changes.load());
   }
   if (report_file_.empty()) return;
   std::ofstream f(report_file_);

@@ -46,6 +46,8 @@ class SupervisorService : public Service {
     const TopicCounters* counters = nullptr;
     std::unique_ptr<StepTrack> steps;  ///< loop topics only
     dds::DataReader* reader = nullptr;
+    /// Deadline misses when the plant finished: the silence after the last step is not a miss.
+    std::atomic<std::int64_t> deadline_at_finish{-1};
   };
   struct ServiceSeen {
     idl::ServiceState state = idl::SERVICE_STATE_CONFIGURED;
@@ -57,12 +59,14 @@ class SupervisorService : public Service {
   template <class T>
   void watch(const TopicTiming* timing, std::function<std::string(const T&)> check);
   std::string report_json() const;
+  static std::uint64_t deadline_missed(const Watch& w);
+  void snapshot_at_finish();
   void check_heartbeats(std::int64_t now_ns);
 
   std::string report_file_;
   double heartbeat_timeout_s_ = 1.0;
   std::vector<TopicTiming> timing_;
-  std::vector<Watch> watches_;
+  std::vector<std::unique_ptr<Watch>> watches_;
   mutable std::mutex seen_mutex_;
   std::map<std::string, ServiceSeen> seen_;
   std::atomic<bool> plant_done_{false};

@@ -182,3 +182,33 @@ TEST_CASE("a killed controller fails the run naming it and leaves no shared memo
   const ShmCleanup left = clean_zombie_shm("/dev/shm", std::chrono::seconds(0));
   CHECK(left.removed.empty());
 }
+
+TEST_CASE("a realtime run at 1 kHz tracks like the simulator", "[dds][launch][realtime]") {
+  TempDir logs;
+  const std::vector<std::string> overrides{"sim.duration_s=2"};
+  auto o = options(49, overrides, logs.path);
+  o.clock = ClockMode::kRealtime;
+  const auto scenario = ptsurg::config::load_scenario(kStep, overrides);
+  const auto sim = ptsurg::core::sim::simulate(scenario);
+  LaunchResult r;
+  try {
+    r = launch(scenario, o);
+  } catch (const LaunchError& e) {
+    FAIL("launch failed (" << e.service() << "): " << e.what());
+  }
+  const auto& rt = r.realtime;
+  WARN("realtime 2 s at 1 kHz: " << rt.periods_missed << " missed periods, " << rt.commands_missed
+                                  << " missed commands, jitter mean " << rt.jitter_mean_us << " us max "
+                                  << rt.jitter_max_us << " us, loop latency p50 " << rt.latency_p50_us << " us p99 "
+                                  << rt.latency_p99_us << " us max " << rt.latency_max_us << " us");
+  CHECK(rt.steps == 2000);
+  CHECK(rt.latency_p50_us > 0.0);
+  CHECK(rt.latency_p50_us < 900.0);  // the loop closes within the period
+  // A shared CI machine may miss a few periods; the loop must still close nearly always.
+  CHECK(rt.commands_missed <= 2000 / 20);
+  for (int j = 0; j < 2; ++j) {
+    INFO("joint " << j);
+    CHECK(r.metrics.tracking_rms_rad(j) == Approx(sim.metrics.tracking_rms_rad(j)).epsilon(0.10));
+  }
+  CHECK(r.supervisor_report.find("\"timing_qos_applied\": true") != std::string::npos);
+}

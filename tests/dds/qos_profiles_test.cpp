@@ -62,7 +62,7 @@ TEST_CASE("participant profiles choose their transports", "[qos][xml]") {
   REQUIRE(test.wire_protocol().builtin.initialPeersList.size() == 1);
 }
 
-TEST_CASE("loop endpoints get the computed deadline and lifespan; static QoS from XML", "[qos][xml][dds]") {
+TEST_CASE("loop endpoints get the computed deadline and lifespan and the static QoS of the XML", "[qos][xml][dds]") {
   TransportOptions t;
   t.domain_id = kDomain;
   t.qos_file = kQosFile;
