@@ -142,7 +142,7 @@ TEST_CASE("a latched alarm that recurs becomes active again (count + 1)", "[safe
   CHECK(m.alarm(s).count == 2);
 }
 
-TEST_CASE("medium and low alarms do not latch; acknowledged alarms clear with the condition", "[safety]") {
+TEST_CASE("medium and low alarms do not latch, acknowledged alarms clear with the condition", "[safety]") {
   AlarmModel m(config(0.0));
   const auto med = m.add(ConditionCode::kActuatorFault, "theta_1");
   const auto low = m.add(ConditionCode::kInvalidData, "StateEstimate");
