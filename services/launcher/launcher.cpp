@@ -82,6 +82,7 @@ struct RunGuard {
   std::vector<ChildProcess>& children;
   std::unique_ptr<Recorder>& recorder;
   std::chrono::milliseconds grace;
+  int domain_id = 0;
   std::size_t shm_removed = 0;
   bool done = false;
 
@@ -92,6 +93,8 @@ struct RunGuard {
     if (recorder) recorder->stop();
     // Lock files of just-killed processes are young: do not wait for the age guard.
     shm_removed = clean_zombie_shm("/dev/shm", std::chrono::seconds(0)).removed.size();
+    // Every participant of the run's domain is gone now: ports nobody listens on are orphans.
+    shm_removed += clean_orphan_ports(domain_id).size();
   }
   ~RunGuard() {
     try {
@@ -267,7 +270,8 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
   std::vector<ChildProcess> children;
   children.reserve(o.services.size());
   std::unique_ptr<Recorder> recorder = std::make_unique<Recorder>(o.transport, steps, log);
-  RunGuard guard{children, recorder, std::chrono::milliseconds(static_cast<long>(1e3 * o.grace_s))};
+  RunGuard guard{children, recorder, std::chrono::milliseconds(static_cast<long>(1e3 * o.grace_s)),
+                 o.transport.domain_id};
 
   std::vector<std::string> required;
   for (const auto& name : service_names())

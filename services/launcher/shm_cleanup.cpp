@@ -67,4 +67,29 @@ ShmCleanup clean_zombie_shm(const fs::path& dir, std::chrono::seconds min_age) {
   return out;
 }
 
+std::vector<std::string> clean_orphan_ports(int domain_id, const fs::path& dir) {
+  std::vector<std::string> removed;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return removed;
+  // RTPS ports of a domain: 7400 + 250·d + [0, 250) (the shared-memory transport uses the same numbers).
+  const long first = 7400L + 250L * domain_id, last = first + 249;
+  static const std::regex port("^fastrtps_port([0-9]{1,5})$");
+  std::vector<fs::path> candidates;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    std::smatch m;
+    if (!std::regex_match(name, m, port)) continue;
+    const long n = std::stol(m[1]);
+    if (n < first || n > last) continue;
+    if (fs::exists(dir / (name + "_el"), ec) || fs::exists(dir / (name + "_sl"), ec)) continue;
+    candidates.push_back(entry.path());
+  }
+  for (const auto& p : candidates) {
+    const std::string name = p.filename().string();
+    if (fs::remove(p, ec)) removed.push_back(name);
+    if (fs::remove(dir / ("sem." + name + "_mutex"), ec)) removed.push_back("sem." + name + "_mutex");
+  }
+  return removed;
+}
+
 }  // namespace ptsurg::services::launcher

@@ -27,6 +27,12 @@ struct ShmCleanup {
 ShmCleanup clean_zombie_shm(const std::filesystem::path& dir = "/dev/shm",
                             std::chrono::seconds min_age = std::chrono::seconds(2));
 
+/// Removes the port segments fastrtps_port<N> (and their sem.*_mutex) of DDS
+/// domain `domain_id` that have no lock file at all: nobody listens on them; a
+/// writer re-created them to reach a participant that was killed. Call it only
+/// when no participant of that domain is alive. Returns the file names removed.
+std::vector<std::string> clean_orphan_ports(int domain_id, const std::filesystem::path& dir = "/dev/shm");
+
 /// True if some process holds a lock on `file` (flock, as Fast DDS does).
 bool is_locked(const std::filesystem::path& file);
 

@@ -178,9 +178,11 @@ TEST_CASE("a killed controller fails the run naming it and leaves no shared memo
   REQUIRE(ready);
   CHECK(service == "controller");
   CHECK_THAT(message, Catch::Contains("controller crashed (killed by signal 9"));
-  // The launcher removed the killed controller's segments and ports.
+  // The launcher removed the killed controller's segments and ports, and the
+  // ports the others re-created to reach it.
   const ShmCleanup left = clean_zombie_shm("/dev/shm", std::chrono::seconds(0));
   CHECK(left.removed.empty());
+  CHECK(clean_orphan_ports(46).empty());
 }
 
 TEST_CASE("a realtime run at 1 kHz tracks like the simulator", "[dds][launch][realtime]") {

@@ -87,3 +87,20 @@ TEST_CASE("a missing directory is not an error", "[shm]") {
   const ShmCleanup c = clean_zombie_shm("/nonexistent/ptsurg/shm");
   CHECK(c.removed.empty());
 }
+
+TEST_CASE("orphan ports of the run's domain are removed and other ports stay", "[shm]") {
+  TempDir dir;
+  const fs::path d = dir.path;
+  // domain 46: ports 18900-19149
+  touch(d / "fastrtps_port18910");  // orphan: no lock file
+  touch(d / "sem.fastrtps_port18910_mutex");
+  touch(d / "fastrtps_port18912");  // a listener's port: its lock file exists
+  touch(d / "fastrtps_port18912_el");
+  touch(d / "fastrtps_port7410");   // another domain
+  const auto removed = clean_orphan_ports(46, d);
+  CHECK(removed.size() == 2);
+  CHECK_FALSE(fs::exists(d / "fastrtps_port18910"));
+  CHECK_FALSE(fs::exists(d / "sem.fastrtps_port18910_mutex"));
+  CHECK(fs::exists(d / "fastrtps_port18912"));
+  CHECK(fs::exists(d / "fastrtps_port7410"));
+}

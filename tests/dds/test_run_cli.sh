@@ -88,6 +88,14 @@ else
     for pid in $(sed -n 's/.*started [a-z]* (pid \([0-9]*\)).*/\1/p' "$TMP/killed.err"); do
       kill -0 "$pid" 2>/dev/null && fail killed "service pid $pid still running"
     done
+    # no shared-memory port of this domain outlives the run (7400 + 250 d + [0, 250))
+    first=$((7400 + 250 * DOMAIN))
+    for f in /dev/shm/fastrtps_port*; do
+      [ -e "$f" ] || continue
+      n=${f##*fastrtps_port}
+      n=${n%%_*}
+      if [ "$n" -ge "$first" ] && [ "$n" -lt $((first + 250)) ]; then fail killed "$f left in /dev/shm"; fi
+    done
   fi
 fi
 logdir=$(sed -n 's/.*service logs kept in \([^)]*\)).*/\1/p' "$TMP/killed.err" | head -1)
