@@ -6,13 +6,17 @@ find_package(Catch2 2.13 REQUIRED)
 include(Catch)
 
 function(ptsurg_dds_test name)
-  cmake_parse_arguments(A "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(A "SERIAL" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${A_SOURCES} $<TARGET_OBJECTS:ptsurg_catch_main>)
   target_link_libraries(${name} PRIVATE ${A_LIBS} Catch2::Catch2 ptsurg_warnings)
   target_compile_definitions(${name} PRIVATE
     PTSURG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PTSURG_TEST_SERVICE_DIR="$<TARGET_FILE_DIR:ptsurg-plant>")
-  catch_discover_tests(${name} TEST_PREFIX "dds: " PROPERTIES TIMEOUT 90)
+  set(serial FALSE)
+  if(A_SERIAL)
+    set(serial TRUE)  # measures wall time: nothing else runs beside it
+  endif()
+  catch_discover_tests(${name} TEST_PREFIX "dds: " PROPERTIES TIMEOUT 90 RUN_SERIAL ${serial})
 endfunction()
 
 ptsurg_dds_test(test_dds_timing_qos SOURCES timing_qos_test.cpp LIBS ptsurg::timing_qos ptsurg::config)
@@ -20,6 +24,7 @@ ptsurg_dds_test(test_dds_qos_profiles SOURCES qos_profiles_test.cpp LIBS ptsurg:
 ptsurg_dds_test(test_dds_shm_cleanup SOURCES shm_cleanup_test.cpp LIBS ptsurg::launcher)
 ptsurg_dds_test(test_dds_plant SOURCES plant_commands_test.cpp LIBS ptsurg::launcher)
 ptsurg_dds_test(test_dds_launch SOURCES launch_test.cpp LIBS ptsurg::launcher)
+ptsurg_dds_test(test_dds_realtime SERIAL SOURCES realtime_test.cpp LIBS ptsurg::launcher)
 
 # `ptsurg run` through the command line (needs the ptsurg executable).
 if(TARGET ptsurg)

@@ -12,7 +12,6 @@
 
 #include "config/scenario_loader.hpp"
 #include "core/sim/simulator.hpp"
-#include "services/launcher/child_process.hpp"
 #include "services/launcher/launcher.hpp"
 #include "services/launcher/shm_cleanup.hpp"
 
@@ -184,74 +183,4 @@ TEST_CASE("a killed controller fails the run naming it and leaves no shared memo
   const ShmCleanup left = clean_zombie_shm("/dev/shm", std::chrono::seconds(0));
   CHECK(left.removed.empty());
   CHECK(clean_orphan_ports(46).empty());
-}
-
-TEST_CASE("a realtime run at 1 kHz tracks like the simulator", "[dds][launch][realtime]") {
-  TempDir logs;
-  const std::vector<std::string> overrides{"sim.duration_s=2"};
-  auto o = options(49, overrides, logs.path);
-  o.clock = ClockMode::kRealtime;
-  const auto scenario = ptsurg::config::load_scenario(kStep, overrides);
-  const auto sim = ptsurg::core::sim::simulate(scenario);
-  LaunchResult r;
-  try {
-    r = launch(scenario, o);
-  } catch (const LaunchError& e) {
-    FAIL("launch failed (" << e.service() << "): " << e.what());
-  }
-  const auto& rt = r.realtime;
-  WARN("realtime 2 s at 1 kHz: " << rt.periods_missed << " missed periods, " << rt.commands_missed
-                                  << " missed commands, jitter mean " << rt.jitter_mean_us << " us max "
-                                  << rt.jitter_max_us << " us, loop latency p50 " << rt.latency_p50_us << " us p99 "
-                                  << rt.latency_p99_us << " us max " << rt.latency_max_us << " us");
-  CHECK(rt.steps == 2000);
-  CHECK(rt.latency_p50_us > 0.0);
-  CHECK(rt.latency_p50_us < 900.0);  // the loop closes within the period
-  // A shared CI machine may miss a few periods; the loop must still close nearly always.
-  CHECK(rt.commands_missed <= 2000 / 20);
-  for (int j = 0; j < 2; ++j) {
-    INFO("joint " << j);
-    CHECK(r.metrics.tracking_rms_rad(j) == Approx(sim.metrics.tracking_rms_rad(j)).epsilon(0.10));
-  }
-  CHECK(r.supervisor_report.find("\"timing_qos_applied\": true") != std::string::npos);
-  // Each service computed its deadlines from the scenario and applied them.
-  for (const char* service : {"plant", "supervisor"}) {
-    const std::string log = tail_of(logs.path / (std::string(service) + ".log"), 10000);
-    for (const auto& t : loop_timing(scenario, o.qos_margin_s)) {
-      INFO(service << " log lacks: " << describe(t));
-      CHECK(log.find(describe(t) + " (applied)") != std::string::npos);
-    }
-  }
-}
-
-TEST_CASE("the services apply QoS that follows a changed delay model", "[dds][launch][qos]") {
-  TempDir logs;
-  // τ(t) = 20 ms ± 10 ms and h(t) = 7 ms: deadlines and lifespans differ from the step scenario's.
-  const std::vector<std::string> overrides{"sim.duration_s=0.3",
-                                           "channels.input_delay_s[0].offset=0.02",
-                                           "channels.input_delay_s[0].amplitude=0.01",
-                                           "channels.input_delay_s[1].offset=0.02",
-                                           "channels.input_delay_s[1].amplitude=0.01",
-                                           "channels.output_delay_s[0].offset=0.007",
-                                           "channels.output_delay_s[1].offset=0.007"};
-  auto o = options(50, overrides, logs.path);
-  o.clock = ClockMode::kRealtime;
-  const auto scenario = ptsurg::config::load_scenario(kStep, overrides);
-  const auto timing = loop_timing(scenario, o.qos_margin_s);
-  CHECK(timing[2].deadline_s == Approx(1e-3 + 0.02 + 5e-3));  // T_s + (30 − 10) ms + margin
-  CHECK(timing[2].lifespan_s == Approx(0.03 + 5e-3));
-  CHECK(timing[0].deadline_s == Approx(1e-3 + 5e-3));         // h constant: no spread
-  CHECK(timing[0].lifespan_s == Approx(0.007 + 5e-3));
-  try {
-    launch(scenario, o);
-  } catch (const LaunchError& e) {
-    FAIL("launch failed (" << e.service() << "): " << e.what());
-  }
-  for (const char* service : {"plant", "supervisor"}) {
-    const std::string log = tail_of(logs.path / (std::string(service) + ".log"), 10000);
-    for (const auto& t : timing) {
-      INFO(service << " log lacks: " << describe(t));
-      CHECK(log.find(describe(t) + " (applied)") != std::string::npos);
-    }
-  }
 }

@@ -105,6 +105,12 @@ TEST_CASE("the plant rejects bad commands without disturbing the run", "[dds][pl
 
   launcher::ChildProcess plant("plant", argv, dir.path / "plant.log");
 
+  // Both writers must reach the plant before it starts (it starts on the heartbeat).
+  for (int i = 0; i < 2000 && (matched_count(cmd_writer) == 0 || matched_count(bad_writer) == 0); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  REQUIRE(matched_count(cmd_writer) > 0);
+  REQUIRE(matched_count(bad_writer) > 0);
+
   idl::Heartbeat hb;
   hb.service("controller");
   hb.state(idl::SERVICE_STATE_READY);

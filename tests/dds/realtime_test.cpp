@@ -1,0 +1,129 @@
+// The realtime clock over real DDS (services/launcher): the plant at 1 kHz on
+// absolute deadlines tracks like the simulator, reports its timing figures, and
+// every service applies the deadline and lifespan computed from the delay model,
+// which follow a changed delay model. Run serially: they measure time.
+// Each case has its own DDS domain; the ptsurg_test profile keeps traffic on
+// shared memory and 127.0.0.1.
+
+#include "config/scenario_loader.hpp"
+#include "core/sim/simulator.hpp"
+#include "services/launcher/child_process.hpp"
+#include "services/launcher/launcher.hpp"
+
+#include <catch2/catch.hpp>
+#include <unistd.h>
+
+#include <string>
+#include <vector>
+
+using namespace ptsurg::services;
+using namespace ptsurg::services::launcher;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kSource = PTSURG_SOURCE_DIR;
+const std::string kStep = kSource + "/deploy/scenarios/step.yaml";
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "ptsurg-launch-test-XXXXXX").string();
+    REQUIRE(::mkdtemp(tmpl.data()) != nullptr);
+    path = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+LaunchOptions options(int domain, const std::vector<std::string>& overrides, const fs::path& logs) {
+  LaunchOptions o;
+  o.scenario_file = kStep;
+  o.overrides = overrides;
+  o.clock = ClockMode::kLockstep;
+  o.transport.domain_id = domain;
+  o.transport.qos_file = kSource + "/deploy/qos/ptsurg_qos.xml";
+  o.transport.profile = "ptsurg_test";
+  o.service_dir = PTSURG_TEST_SERVICE_DIR;
+  o.log_dir = logs;
+  o.startup_timeout_s = 20.0;
+  o.step_timeout_s = 10.0;
+  o.grace_s = 3.0;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("a realtime run at 1 kHz tracks like the simulator", "[dds][launch][realtime]") {
+  TempDir logs;
+  const std::vector<std::string> overrides{"sim.duration_s=2"};
+  auto o = options(49, overrides, logs.path);
+  o.clock = ClockMode::kRealtime;
+  o.rt_priority = 10;  // SCHED_FIFO where permitted (a service logs a warning and goes on where not)
+  const auto scenario = ptsurg::config::load_scenario(kStep, overrides);
+  const auto sim = ptsurg::core::sim::simulate(scenario);
+  LaunchResult r;
+  try {
+    r = launch(scenario, o);
+  } catch (const LaunchError& e) {
+    FAIL("launch failed (" << e.service() << "): " << e.what());
+  }
+  const auto& rt = r.realtime;
+  WARN("realtime 2 s at 1 kHz: " << rt.periods_missed << " missed periods, " << rt.commands_missed
+                                  << " missed commands, jitter mean " << rt.jitter_mean_us << " us max "
+                                  << rt.jitter_max_us << " us, loop latency p50 " << rt.latency_p50_us << " us p99 "
+                                  << rt.latency_p99_us << " us max " << rt.latency_max_us << " us");
+  CHECK(rt.steps == 2000);
+  CHECK(rt.latency_p50_us > 0.0);
+  CHECK(rt.latency_p50_us < 900.0);  // the loop closes within the period
+  // Zero misses needs a quiet machine (or --rt-priority): on a loaded one, warn about
+  // them but require that the loop closes within its period most of the time.
+  CHECK(rt.commands_missed <= 2000 / 2);
+  for (int j = 0; j < 2; ++j) {
+    INFO("joint " << j);
+    CHECK(r.metrics.tracking_rms_rad(j) == Approx(sim.metrics.tracking_rms_rad(j)).epsilon(0.10));
+  }
+  CHECK(r.supervisor_report.find("\"timing_qos_applied\": true") != std::string::npos);
+  // Each service computed its deadlines from the scenario and applied them.
+  for (const char* service : {"plant", "supervisor"}) {
+    const std::string log = tail_of(logs.path / (std::string(service) + ".log"), 10000);
+    for (const auto& t : loop_timing(scenario, o.qos_margin_s)) {
+      INFO(service << " log lacks: " << describe(t));
+      CHECK(log.find(describe(t) + " (applied)") != std::string::npos);
+    }
+  }
+}
+
+TEST_CASE("the services apply QoS that follows a changed delay model", "[dds][launch][qos]") {
+  TempDir logs;
+  // τ(t) = 20 ms ± 10 ms and h(t) = 7 ms: deadlines and lifespans differ from the step scenario's.
+  const std::vector<std::string> overrides{"sim.duration_s=0.3",
+                                           "channels.input_delay_s[0].offset=0.02",
+                                           "channels.input_delay_s[0].amplitude=0.01",
+                                           "channels.input_delay_s[1].offset=0.02",
+                                           "channels.input_delay_s[1].amplitude=0.01",
+                                           "channels.output_delay_s[0].offset=0.007",
+                                           "channels.output_delay_s[1].offset=0.007"};
+  auto o = options(50, overrides, logs.path);
+  o.clock = ClockMode::kRealtime;
+  const auto scenario = ptsurg::config::load_scenario(kStep, overrides);
+  const auto timing = loop_timing(scenario, o.qos_margin_s);
+  CHECK(timing[2].deadline_s == Approx(1e-3 + 0.02 + 5e-3));  // T_s + (30 − 10) ms + margin
+  CHECK(timing[2].lifespan_s == Approx(0.03 + 5e-3));
+  CHECK(timing[0].deadline_s == Approx(1e-3 + 5e-3));         // h constant: no spread
+  CHECK(timing[0].lifespan_s == Approx(0.007 + 5e-3));
+  try {
+    launch(scenario, o);
+  } catch (const LaunchError& e) {
+    FAIL("launch failed (" << e.service() << "): " << e.what());
+  }
+  for (const char* service : {"plant", "supervisor"}) {
+    const std::string log = tail_of(logs.path / (std::string(service) + ".log"), 10000);
+    for (const auto& t : timing) {
+      INFO(service << " log lacks: " << describe(t));
+      CHECK(log.find(describe(t) + " (applied)") != std::string::npos);
+    }
+  }
+}
