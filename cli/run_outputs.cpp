@@ -147,6 +147,21 @@ std::string metrics_json(const core::sim::Metrics& m, const RunProvenance& run) 
   }
   j.end_array();
 
+  j.key("alarms").begin_array();
+  for (const auto& a : m.alarms) {
+    j.begin_object();
+    j.member("t_s", a.t_s);
+    j.member("onset_s", a.onset_s);
+    j.member("id", static_cast<std::uint64_t>(a.id));
+    j.member("code", a.code);
+    j.member("channel", a.channel);
+    j.member("priority", a.priority);
+    j.member("kind", a.kind);
+    j.member("message", a.message);
+    j.end_object();
+  }
+  j.end_array();
+
   j.key("runtime").begin_object();
   j.member("wall_s", m.wall_s);
   j.member("us_per_step", m.us_per_step);

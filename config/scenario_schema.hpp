@@ -254,6 +254,82 @@ void describe(V& v, core::sim::MetricsConfig& s) {
   v.field("pt_error_bound_rad", s.pt_error_bound_rad);
 }
 
+// ---- safety supervisor (core/safety, docs/safety.md) ----
+
+template <class V>
+void describe(V& v, core::safety::AlarmModelConfig& s) {
+  v.field("escalate_after_s", s.escalate_after_s);
+  v.field("audio_pause_s", s.audio_pause_s);
+}
+
+template <class V>
+void describe(V& v, core::safety::SensorFaultConfig& s) {
+  v.field("threshold_rad", s.threshold_rad);
+  v.field("clear_rad", s.clear_rad);
+  v.field("jump_rad", s.jump_rad);
+  v.field("persistence_s", s.persistence_s);
+  v.field("slow_persistence_s", s.slow_persistence_s);
+  v.field("clear_persistence_s", s.clear_persistence_s);
+  v.field("motion_margin", s.motion_margin);
+  v.field("motion_window_s", s.motion_window_s);
+}
+
+template <class V>
+void describe(V& v, core::safety::ActuatorFaultConfig& s) {
+  v.field("threshold_nm", s.threshold_nm);
+  v.field("clear_nm", s.clear_nm);
+  v.field("persistence_s", s.persistence_s);
+  v.field("clear_persistence_s", s.clear_persistence_s);
+}
+
+template <class V>
+void describe(V& v, core::safety::PtDeadlineConfig& s) {
+  v.field("e_y_bound_rad", s.e_y_bound_rad);
+  v.field("e_y_clear_rad", s.e_y_clear_rad);
+  v.field("tracking_bound_rad", s.tracking_bound_rad);
+  v.field("tracking_clear_rad", s.tracking_clear_rad);
+  v.field("persistence_s", s.persistence_s);
+  v.field("clear_persistence_s", s.clear_persistence_s);
+}
+
+template <class V>
+void describe(V& v, core::safety::DelayBoundConfig& s) {
+  v.field("margin_s", s.margin_s);
+  v.field("clear_persistence_s", s.clear_persistence_s);
+  v.field("repeat_count", s.repeat_count);
+  v.field("repeat_window_s", s.repeat_window_s);
+}
+
+template <class V>
+void describe(V& v, core::safety::ServiceConfig& s) {
+  v.field("heartbeat_timeout_s", s.heartbeat_timeout_s);
+  v.field("startup_timeout_s", s.startup_timeout_s);
+}
+
+template <class V>
+void describe(V& v, core::safety::SaturationConfig& s) {
+  v.field("persistence_s", s.persistence_s);
+  v.field("clear_persistence_s", s.clear_persistence_s);
+}
+
+template <class V>
+void describe(V& v, core::safety::InvalidDataConfig& s) {
+  v.field("clear_persistence_s", s.clear_persistence_s);
+}
+
+template <class V>
+void describe(V& v, core::safety::SafetyConfig& s) {
+  v.field("enabled", s.enabled);
+  v.field("alarms", s.alarms);
+  v.field("sensor_fault", s.sensor_fault);
+  v.field("actuator_fault", s.actuator_fault);
+  v.field("pt_deadline", s.pt_deadline);
+  v.field("delay", s.delay);
+  v.field("services", s.services);
+  v.field("saturation", s.saturation);
+  v.field("invalid_data", s.invalid_data);
+}
+
 template <class V>
 void describe(V& v, core::sim::Scenario& s) {
   v.field("name", s.name);
@@ -273,6 +349,7 @@ void describe(V& v, core::sim::Scenario& s) {
     g.field("pid", s.pid);
   });
   v.field("metrics", s.metrics);
+  v.field("safety", s.safety);
 }
 
 // ---- categories of member types, shared by the visitors ----

@@ -36,7 +36,7 @@ ptsurg_core_area(observer SOURCES ${observer_src} DEPS ptsurg_core_model ptsurg_
 ptsurg_core_area(safety SOURCES ${safety_src})
 ptsurg_core_area(sim SOURCES ${sim_src}
   DEPS ptsurg_core_model ptsurg_core_channels ptsurg_core_timebase ptsurg_core_dnn
-       ptsurg_core_controller ptsurg_core_observer)
+       ptsurg_core_controller ptsurg_core_observer ptsurg_core_safety)
 
 get_property(areas GLOBAL PROPERTY PTSURG_CORE_AREAS)
 add_library(ptsurg_core INTERFACE)

@@ -38,10 +38,36 @@ std::size_t row_at(const Trace& tr, double t_s, double dt) {
   return static_cast<std::size_t>(std::clamp<long>(r, 0, static_cast<long>(tr.rows())));
 }
 
+// First raise of `code` on `channel` at or after t0, minus t0; NaN if none.
+double first_alarm_after(const std::vector<AlarmRecord>& alarms, const std::string& code,
+                         const std::string& channel, double t0) {
+  for (const auto& a : alarms)
+    if (a.code == code && a.channel == channel && a.t_s >= t0) return a.t_s - t0;
+  return kNaN;
+}
+
+/// Detection latency of the fault of `kind` starting at t0 (see FaultRecord).
+double detection_latency(const std::vector<AlarmRecord>& alarms,
+                         const std::string& kind, const channels::Profile2& p, double t0) {
+  if (kind == "input_delay" || kind == "output_delay")
+    return first_alarm_after(alarms, "delay_bound_exceeded",
+                             kind == "input_delay" ? "ActuatorCommand" : "JointMeasurement", t0);
+  const std::string code = kind == "sensor" ? "sensor_fault" : "actuator_fault";
+  double worst = kNaN;
+  for (std::size_t j = 0; j < p.size(); ++j) {
+    if (p[j].is_zero() || p[j].onset_s != t0) continue;
+    const double l = first_alarm_after(alarms, code, "theta_" + std::to_string(j + 1), t0);
+    if (std::isnan(l)) return kNaN;
+    worst = std::isnan(worst) ? l : std::max(worst, l);
+  }
+  return worst;
+}
+
 }  // namespace
 
-Metrics compute_metrics(const Scenario& s, const Trace& trace) {
+Metrics compute_metrics(const Scenario& s, const Trace& trace, std::vector<AlarmRecord> alarms) {
   Metrics m;
+  m.alarms = std::move(alarms);
   m.scenario = s.name;
   m.controller = controller::to_string(s.controller);
   m.dt_s = s.sim.dt_s;
@@ -166,7 +192,7 @@ Metrics compute_metrics(const Scenario& s, const Trace& trace) {
       FaultRecord f;
       f.kind = kind;
       f.onset_s = t0;
-      f.detection_latency_s = kNaN;
+      f.detection_latency_s = detection_latency(m.alarms, kind, p, t0);
       const double t_end = next_event_after(t0);
       const std::size_t r0 = row_at(trace, t0, dt), r1 = row_at(trace, t_end, dt);
       std::size_t last_out = r0;

@@ -5,6 +5,7 @@
 #include "core/sim/scenario.hpp"
 #include "core/sim/trace.hpp"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,12 @@ struct FaultRecord {
   std::string kind;                 ///< "actuator" | "sensor" | "input_delay" | "output_delay" | "disturbance"
   double onset_s = 0.0;
   double recovery_time_s = 0.0;     ///< NaN if never back in the band before the next event/end
-  double detection_latency_s = 0.0; ///< NaN until a detector exists (supervisor issue)
+  /// Onset → first alarm of the matching kind raised on every affected channel at or
+  /// after the onset (the latest of them); NaN if some channel raised none.
+  /// actuator, disturbance → actuator_fault on the joints the fault acts on;
+  /// sensor → sensor_fault on its joints; input_delay → delay_bound_exceeded on
+  /// ActuatorCommand; output_delay → delay_bound_exceeded on JointMeasurement.
+  double detection_latency_s = 0.0;
   double peak_error_rad = 0.0;      ///< max |θ − r| between onset and recovery
 };
 
@@ -31,6 +37,18 @@ struct PrescribedTimeRecord {
   double tp_s = 0.0;
   double error_at_tp = 0.0;  ///< ‖e_y‖ of the observer at t0 + T_p (rad)
   double tracking_error_at_tp = 0.0;  ///< ‖θ − r‖ at t0 + T_p of the controller (rad)
+};
+
+/// One alarm raised by the safety supervisor (a new episode: cleared/latched → active).
+struct AlarmRecord {
+  double t_s = 0.0;         ///< raise time
+  double onset_s = 0.0;     ///< the detector's estimate of the condition's onset
+  std::uint32_t id = 0;     ///< stable alarm id (core/safety/alarm.hpp)
+  std::string code;         ///< "sensor_fault", "actuator_fault", …
+  std::string channel;      ///< "theta_1", "tracking_error", "ActuatorCommand", …
+  std::string priority;     ///< "high" | "medium" | "low"
+  std::string kind;         ///< "control" | "technical"
+  std::string message;
 };
 
 struct Metrics {
@@ -48,9 +66,13 @@ struct Metrics {
   Vec2 sensor_fault_rms_error = Vec2::Zero();  ///< RMS of ξ̂_fs − ξ_fs per joint
   std::vector<FaultRecord> faults;
   std::vector<PrescribedTimeRecord> prescribed_time;
+  std::vector<AlarmRecord> alarms;  ///< in raise order (empty without a supervisor)
   double wall_s = 0.0, us_per_step = 0.0;  ///< filled in by the caller (core reads no clock)
 };
 
-Metrics compute_metrics(const Scenario& scenario, const Trace& trace);
+/// `alarms` are the supervisor's raised alarms of the run (they give the faults'
+/// detection latencies); empty leaves every detection_latency_s NaN.
+Metrics compute_metrics(const Scenario& scenario, const Trace& trace,
+                        std::vector<AlarmRecord> alarms = {});
 
 }  // namespace ptsurg::core::sim

@@ -115,6 +115,7 @@ void Scenario::validate() const {
   smc.validate("controller.smc");
   pid.validate("controller.pid");
   metrics.validate("metrics");
+  safety.validate("safety");
 }
 
 }  // namespace ptsurg::core::sim

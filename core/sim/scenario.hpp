@@ -9,6 +9,7 @@
 #include "core/controller/controller_config.hpp"
 #include "core/model/robot_model.hpp"
 #include "core/observer/observer_config.hpp"
+#include "core/safety/safety_config.hpp"
 
 #include <string>
 #include <vector>
@@ -76,6 +77,7 @@ struct Scenario {
   controller::SmcConfig smc{};
   controller::PidConfig pid{};
   MetricsConfig metrics{};
+  safety::SafetyConfig safety{};  ///< the supervisor's alarm model and detectors
 
   /// The true plant: robot with the uncertainty applied.
   model::RobotParams plant_params() const;

@@ -7,7 +7,9 @@
 #include "core/sim/plant.hpp"
 
 #include <cmath>
+#include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace ptsurg::core::sim {
@@ -34,7 +36,31 @@ std::unique_ptr<controller::Controller> make_controller(const Scenario& s) {
   throw std::logic_error("unknown controller kind");
 }
 
+safety::SupervisorSetup supervisor_setup(const Scenario& s) {
+  safety::SupervisorSetup setup;
+  setup.observer_tp_s = s.observer.timebase.tp_s;
+  setup.controller_tp_s = s.ptftc.timebase.tp_s;
+  for (int j = 0; j < 2; ++j)
+    setup.output_delay_nominal_s(j) = s.channels.output_delay_s[static_cast<std::size_t>(j)].offset;
+  setup.topics = {{"JointMeasurement", s.channels.max_output_delay_s()},
+                  {"ActuatorCommand", s.channels.max_input_delay_s()},
+                  {"StateEstimate", std::numeric_limits<double>::infinity()}};
+  return setup;
+}
+
 namespace {
+
+AlarmRecord alarm_record(const safety::AlarmTransition& tr) {
+  const safety::Alarm& a = tr.alarm;
+  return {tr.t_s,
+          a.onset_s,
+          a.id,
+          std::string(safety::to_string(a.code)),
+          std::string(a.channel.view()),
+          std::string(safety::to_string(a.priority)),
+          std::string(safety::to_string(a.kind)),
+          std::string(a.message.view())};
+}
 
 [[noreturn]] void diverged(long k, double t, const std::string& what) {
   std::ostringstream os;
@@ -57,6 +83,9 @@ SimResult simulate(const Scenario& s) {
   channels::SensorChannel sensor(s.channels, dt, s.initial_theta_rad);
   observer::PtObserver obs(s.observer, s.robot);
   auto ctrl = make_controller(s);
+  std::optional<safety::Supervisor> supervisor;
+  if (use_observer && s.safety.enabled) supervisor.emplace(s.safety, supervisor_setup(s));
+  std::vector<AlarmRecord> alarms;
 
   Trace trace(trace_columns());
   trace.reserve_rows(static_cast<std::size_t>(n));
@@ -75,9 +104,11 @@ SimResult simulate(const Scenario& s) {
       obs.reset(t, y, (Vec4() << y, Vec2::Zero()).finished());
       ctrl->reset(t, y);
     }
+    bool reference_step = false;
     while (next_event < events.size() && events[next_event] <= t + 0.5 * dt) {
       ctrl->on_event(t);
       ++next_event;
+      reference_step = true;
     }
 
     controller::ControlInput in;
@@ -126,6 +157,26 @@ SimResult simulate(const Scenario& s) {
     }
     trace.append(row.begin(), row.end());
 
+    if (supervisor) {
+      safety::SupervisorInput si;
+      si.has_estimate = true;
+      si.xi_hat = o.xi_hat;
+      si.fs_hat = o.fs_hat;
+      si.fa_hat = o.fa_hat;
+      si.e_y = o.e_y;
+      si.has_reference = true;
+      si.r_rad = in.r_rad;
+      si.has_command = true;
+      si.u_nm = c.u_nm;
+      si.saturated = c.saturated;
+      si.reference_step = reference_step;
+      si.timebase_restart = k == 0;
+      const safety::TopicHealth health[] = {{h.maxCoeff(), 0, 0}, {tau.maxCoeff(), 0, 0}, {}};
+      si.topics = health;
+      for (const auto& tr : supervisor->step(si, t))
+        if (tr.what == safety::TransitionKind::kRaised) alarms.push_back(alarm_record(tr));
+    }
+
     plant.advance(actuator, t, dt);
     if (!plant.theta_rad().allFinite() || !plant.theta_dot_rad_s().allFinite() ||
         plant.theta_rad().cwiseAbs().maxCoeff() > 4.0 * M_PI)
@@ -134,7 +185,7 @@ SimResult simulate(const Scenario& s) {
   }
 
   SimResult result{std::move(trace), {}};
-  result.metrics = compute_metrics(s, result.trace);
+  result.metrics = compute_metrics(s, result.trace, std::move(alarms));
   return result;
 }
 

@@ -9,9 +9,12 @@
 //   4. push u_k into the actuator channel; integrate the plant over
 //      [t_k, t_k + dt] with F(t) = sat(u(t − τ(t))) + f_a(t) + ω(t)
 //   5. record row k
+//   6. the safety supervisor (ptftc only, safety.enabled) watches ξ̂_k, u_k, r_k and
+//      the delays h(t_k), τ(t_k); its raised alarms go to Metrics::alarms
 // A non-finite value anywhere stops the run with SimulationDiverged.
 
 #include "core/controller/controller.hpp"
+#include "core/safety/supervisor.hpp"
 #include "core/sim/metrics.hpp"
 #include "core/sim/scenario.hpp"
 #include "core/sim/trace.hpp"
@@ -33,6 +36,11 @@ struct SimResult {
 
 /// The controller scenario.controller names, built from the scenario's nominal model.
 std::unique_ptr<controller::Controller> make_controller(const Scenario& scenario);
+
+/// What the supervisor watches in this scenario: T_p of observer and controller, the
+/// nominal output delay h, and the timed topics JointMeasurement (d_max = max h),
+/// ActuatorCommand (d_max = max τ) and StateEstimate (untimed); no services.
+safety::SupervisorSetup supervisor_setup(const Scenario& scenario);
 
 /// Runs the scenario with scenario.controller. Throws SimulationDiverged.
 SimResult simulate(const Scenario& scenario);

@@ -160,3 +160,45 @@ metrics:
   recovery_band_rad: 0.02     # chosen: ≈ 3 mm at the tip (docs/parameters.md)
   transient_s: 1.0            # chosen
   pt_error_bound_rad: 0.02    # chosen
+
+# Safety supervisor (core/safety, docs/safety.md): every detector's threshold, persistence
+# and clearing hysteresis. Priorities and kinds are fixed in code, not here.
+safety:
+  enabled: true                  # chosen: run the supervisor in `ptsurg sim` (ptftc only)
+  alarms:                        # alarm model after IEC 60601-1-8
+    escalate_after_s: 10.0       # chosen: a medium alarm unacknowledged this long becomes high
+    audio_pause_s: 120.0         # chosen: IEC 60601-1-8 audio-paused duration (a common 2 min)
+  sensor_fault:                  # from xi_fs_hat + h*theta_dot_hat, per joint (docs/safety.md)
+    threshold_rad: 0.03          # chosen: with the motion margin, above every fault-free excursion longer than 0.3 s (docs/safety.md)
+    clear_rad: 0.015             # chosen: half the threshold (hysteresis)
+    jump_rad: 0.02               # chosen: one-sample step of the estimate that no motion explains
+    persistence_s: 0.005         # chosen: confirmation after a measurement jump (5 samples)
+    slow_persistence_s: 0.3      # chosen: outlasts the transient booking of an actuator-fault onset (≈ 0.06 s)
+    clear_persistence_s: 0.5     # chosen
+    motion_margin: 1.0           # chosen: the -h*theta_dot estimate of the delay component may be off by 100 %
+    motion_window_s: 0.1         # derived: ≈ period of the first bending mode (2 pi / 59 rad/s)
+  actuator_fault:                # from the observer's f_a channel f_a_hat, per joint (docs/safety.md)
+    threshold_nm: 0.03           # chosen: 1.5x the peak of f_a_hat after the 10 s reference step (0.021 N·m); l_fa = 1000 (docs/safety.md)
+    clear_nm: 0.015              # chosen: half the threshold (hysteresis)
+    persistence_s: 0.02          # chosen
+    clear_persistence_s: 0.5     # chosen
+  pt_deadline:                   # |e_y| and |theta_hat - r| at t0 + T_p after each event
+    e_y_bound_rad: 0.02          # chosen: = metrics.pt_error_bound_rad
+    e_y_clear_rad: 0.01          # chosen: half the bound
+    tracking_bound_rad: 0.02     # chosen: = metrics.pt_error_bound_rad
+    tracking_clear_rad: 0.01     # chosen: half the bound
+    persistence_s: 0.0           # chosen: the sample at t0 + T_p decides
+    clear_persistence_s: 0.5     # chosen
+  delay:                         # sample age > d_max of the delay model (channels above), or a deadline miss
+    margin_s: 0.0                # chosen: d_max is the delay model's own bound
+    clear_persistence_s: 1.0     # chosen
+    repeat_count: 3              # chosen: 3 violations ...
+    repeat_window_s: 1.0         # chosen: ... within 1 s are "repeated" (HOLD, docs/safety.md)
+  services:                      # the supervisor's own heartbeat watch (DDS services)
+    heartbeat_timeout_s: 0.3     # chosen: 3 heartbeat periods at 10 Hz
+    startup_timeout_s: 5.0       # chosen
+  saturation:                    # |u| > u_max (channels.u_max_nm)
+    persistence_s: 0.5           # chosen
+    clear_persistence_s: 0.2     # chosen
+  invalid_data:                  # non-finite / out-of-range / out-of-order samples
+    clear_persistence_s: 1.0     # chosen
