@@ -32,7 +32,9 @@
       <transport_descriptor>
         <transport_id>ptsurg_shm_transport</transport_id>
         <type>SHM</type>
-        <segment_size>2097152</segment_size>
+        <!-- the Fast DDS default: loop samples are a few hundred bytes, and CI containers
+             often have a 64 MB /dev/shm shared by parallel tests -->
+        <segment_size>524288</segment_size>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>ptsurg_udp_transport</transport_id>

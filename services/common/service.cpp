@@ -129,7 +129,8 @@ void apply_rt_priority(int priority, spdlog::logger& log) {
              std::strerror(errno));
     return;
   }
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+  // MCL_CURRENT only: with MCL_FUTURE every later allocation beyond RLIMIT_MEMLOCK would fail.
+  if (mlockall(MCL_CURRENT) != 0)
     log.warn("--rt-priority: memory not locked ({})", std::strerror(errno));
   log.info("SCHED_FIFO priority {}", priority);
 }
