@@ -25,8 +25,7 @@ void PlantService::configure() {
   if (required_.empty()) required_ = {"estimator", "controller"};
   plant_ = std::make_unique<core::sim::Plant>(s.plant_params(), s.sim.plant_substeps);
   plant_->reset(s.initial_theta_rad, s.initial_theta_dot_rad_s);
-  actuator_ = std::make_unique<core::channels::ActuatorChannel>(s.channels, s.sim.dt_s);
-  sensor_ = std::make_unique<core::channels::SensorChannel>(s.channels, s.sim.dt_s, s.initial_theta_rad);
+  channels_ = std::make_unique<ChannelSet>(s.channels, s.sim.dt_s, s.initial_theta_rad);
   timing_ = loop_timing(s, options().qos_margin_s);
 }
 
@@ -94,6 +93,86 @@ void PlantService::activate() {
         }
       });
   participant().reader<idl::SafetyCommand>(safety_listener_.get());
+
+  fault_listener_ = std::make_unique<TopicListener<idl::FaultCommand>>(
+      topics::kFaultCommand, logger(),
+      [this](const idl::FaultCommand& f, const dds::SampleInfo&) { return check_fault_sample(f); },
+      [this](const idl::FaultCommand& f, const dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(faults_mutex_);
+        pending_faults_.push_back(f);
+      });
+  participant().reader<idl::FaultCommand>(fault_listener_.get());
+}
+
+namespace {
+
+const char* profile_key(idl::FaultChannel c) {
+  switch (c) {
+    case idl::FAULT_CHANNEL_ACTUATOR_FAULT: return "actuator_fault_nm";
+    case idl::FAULT_CHANNEL_SENSOR_FAULT: return "sensor_fault_rad";
+    case idl::FAULT_CHANNEL_INPUT_DELAY: return "input_delay_s";
+    case idl::FAULT_CHANNEL_OUTPUT_DELAY: return "output_delay_s";
+    case idl::FAULT_CHANNEL_DISTURBANCE: return "disturbance_nm";
+  }
+  return "?";
+}
+
+ChannelProfile to_profile(idl::FaultChannel c) {
+  switch (c) {
+    case idl::FAULT_CHANNEL_ACTUATOR_FAULT: return ChannelProfile::kActuatorFault;
+    case idl::FAULT_CHANNEL_SENSOR_FAULT: return ChannelProfile::kSensorFault;
+    case idl::FAULT_CHANNEL_INPUT_DELAY: return ChannelProfile::kInputDelay;
+    case idl::FAULT_CHANNEL_OUTPUT_DELAY: return ChannelProfile::kOutputDelay;
+    case idl::FAULT_CHANNEL_DISTURBANCE: return ChannelProfile::kDisturbance;
+  }
+  return ChannelProfile::kActuatorFault;
+}
+
+}  // namespace
+
+std::string PlantService::check_fault_sample(const idl::FaultCommand& f) const {
+  if (static_cast<unsigned>(f.channel()) > static_cast<unsigned>(idl::FAULT_CHANNEL_DISTURBANCE))
+    return fmt::format("unknown channel {}", static_cast<unsigned>(f.channel()));
+  if (f.joint() > 1) return fmt::format("joint {} is not 0 or 1", f.joint());
+  if (static_cast<unsigned>(f.action()) > static_cast<unsigned>(idl::FAULT_ACTION_CHANGE))
+    return fmt::format("unknown action {}", static_cast<unsigned>(f.action()));
+  const auto& p = f.profile();
+  for (double v : {p.onset_s(), p.offset(), p.amplitude(), p.freq_rad_s(), p.phase_rad()})
+    if (!std::isfinite(v)) return "a profile field is not finite";
+  if (std::isnan(p.until_s())) return "profile until_s is NaN";
+  return {};
+}
+
+void PlantService::apply_fault_commands(std::uint64_t k) {
+  std::vector<idl::FaultCommand> pending;
+  {
+    std::lock_guard<std::mutex> lock(faults_mutex_);
+    if (pending_faults_.empty()) return;
+    pending.swap(pending_faults_);
+  }
+  for (const auto& f : pending) {
+    const auto& q = f.profile();
+    core::channels::Profile p;
+    p.onset_s = q.onset_s();
+    p.until_s = q.until_s();
+    p.offset = q.offset();
+    p.amplitude = q.amplitude();
+    p.freq_rad_s = q.freq_rad_s();
+    p.phase_rad = q.phase_rad();
+    const bool stop = f.action() == idl::FAULT_ACTION_STOP;
+    const std::string what = fmt::format("{} channels.{}[{}]", stop ? "stop" : "set", profile_key(f.channel()), f.joint());
+    try {
+      core::channels::ChannelsConfig next = channels_->config();
+      apply_profile_change(next, to_profile(f.channel()), f.joint(), stop, p);
+      channels_->reconfigure(next);
+      ++faults_applied_;
+      log().warn("fault command from '{}' at step {}: {} (offset {}, amplitude {}, onset {} s)", f.issuer().to_string(),
+                 k, what, p.offset, p.amplitude, p.onset_s);
+    } catch (const core::ConfigError& e) {
+      ++faults_refused_;
+      log().warn("fault command from '{}' refused: {}: {}", f.issuer().to_string(), what, e.what());
+    }
+  }
 }
 
 std::vector<std::string> PlantService::unmatched() const {
@@ -128,8 +207,8 @@ void PlantService::wait_for_required_services() {
 }
 
 void PlantService::publish_measurement(std::uint64_t k, double t) {
-  sensor_->push_truth(t, plant_->theta_rad());
-  const Vec2 y = sensor_->measure(t);
+  channels_->push_truth(t, plant_->theta_rad());
+  const Vec2 y = channels_->sensor().measure(t);
   idl::JointMeasurement m;
   m.stamp().k(k);
   m.stamp().t_s(t);
@@ -152,8 +231,10 @@ void PlantService::finish_step(std::uint64_t k, double t, const ReceivedCommand*
       log().warn("step {}: {}; holding the last valid command ({} held so far)", k,
                  hold_.load() ? "safety hold" : "no valid command", commands_held_);
   }
-  actuator_->push_command(t, u);
-  u_applied_prev_ = actuator_->delayed_saturated(t);  // reported with measurement k + 1
+  channels_->push_command(t, u);
+  const core::channels::ActuatorChannel& actuator = channels_->actuator();
+  const core::channels::SensorChannel& sensor = channels_->sensor();
+  u_applied_prev_ = actuator.delayed_saturated(t);  // reported with measurement k + 1
 
   const Vec2& th = plant_->theta_rad();
   const Vec3 tip = plant_->model().tip_position(th);
@@ -162,11 +243,11 @@ void PlantService::finish_step(std::uint64_t k, double t, const ReceivedCommand*
   g.stamp().t_s(t);
   g.theta_rad(to_array<2>(th));
   g.theta_dot_rad_s(to_array<2>(plant_->theta_dot_rad_s()));
-  g.f_a_nm(to_array<2>(actuator_->fault(t)));
-  g.f_s_rad(to_array<2>(sensor_->fault(t)));
-  g.tau_s(to_array<2>(actuator_->delay(t)));
-  g.h_s(to_array<2>(sensor_->delay(t)));
-  g.force_nm(to_array<2>(actuator_->applied_force(t)));
+  g.f_a_nm(to_array<2>(actuator.fault(t)));
+  g.f_s_rad(to_array<2>(sensor.fault(t)));
+  g.tau_s(to_array<2>(actuator.delay(t)));
+  g.h_s(to_array<2>(sensor.delay(t)));
+  g.force_nm(to_array<2>(actuator.applied_force(t)));
   g.tip_m(to_array<3>(tip));
   g.command_held(r.held);
   g.commands_rejected(commands_rejected_.load());
@@ -176,7 +257,7 @@ void PlantService::finish_step(std::uint64_t k, double t, const ReceivedCommand*
   g.stamp().wall_ns(monotonic_ns());
   publish(truth_writer_, g, log());
 
-  plant_->advance(*actuator_, t, dt);
+  plant_->advance(actuator, t, dt);
   if (!plant_->theta_rad().allFinite() || !plant_->theta_dot_rad_s().allFinite() ||
       plant_->theta_rad().cwiseAbs().maxCoeff() > 4.0 * M_PI)
     throw Diverged(fmt::format("plant state (|theta| beyond 4 pi or NaN) at step {} (t = {} s)", k, t));
@@ -189,6 +270,7 @@ void PlantService::run_lockstep() {
   const auto step_timeout = std::chrono::duration<double>(options().step_timeout_s);
   for (std::uint64_t k = 0; k < steps() && !stop_requested(); ++k) {
     const double t = static_cast<double>(k) * dt;
+    apply_fault_commands(k);
     awaited_k_ = k;
     publish_measurement(k, t);
     ReceivedCommand cmd;
@@ -224,6 +306,7 @@ void PlantService::run_realtime() {
     }
     const std::int64_t start_ns = monotonic_ns();
     r.jitter_ns = start_ns - release_ns;
+    apply_fault_commands(k);
     awaited_k_ = k;
     publish_measurement(k, t);
     const std::int64_t sent_ns = monotonic_ns();
@@ -247,9 +330,11 @@ void PlantService::run() {
 }
 
 void PlantService::deactivate() {
-  log().info("{} of {} steps; commands: {} applied, {} rejected, {} late, {} steps held; {} periods missed",
+  log().info("{} of {} steps; commands: {} applied, {} rejected, {} late, {} steps held; {} periods missed; "
+             "fault commands: {} applied, {} refused",
              steps_done_, steps(), command_listener_ ? command_listener_->counters().samples.load() : 0,
-             commands_rejected_.load(), commands_late_.load(), commands_held_, periods_missed_);
+             commands_rejected_.load(), commands_late_.load(), commands_held_, periods_missed_, faults_applied_,
+             faults_refused_);
 }
 
 int plant_main(int argc, char** argv) {

@@ -16,13 +16,15 @@
 //
 // Before step 0 it waits until the services named by --require report READY on
 // ptsurg/heartbeat. SafetyCommand HOLD makes it hold its last valid command,
-// RESUME lifts that, STOP ends the run.
+// RESUME lifts that, STOP ends the run. A FaultCommand starts, stops or changes
+// one channel profile; it takes effect at the start of the next step
+// (channel_set.hpp). The timing QoS stays the one computed from the scenario.
 //
-// Inputs:  ptsurg/actuator_command, ptsurg/safety_command, ptsurg/heartbeat
+// Inputs:  ptsurg/actuator_command, ptsurg/safety_command, ptsurg/fault_command, ptsurg/heartbeat
 // Outputs: ptsurg/joint_measurement, ptsurg/ground_truth
 
-#include "core/channels/channels.hpp"
 #include "core/sim/plant.hpp"
+#include "services/plant/channel_set.hpp"
 #include "services/common/service.hpp"
 #include "services/common/step_mailbox.hpp"
 #include "services/common/topic_listener.hpp"
@@ -64,11 +66,12 @@ class PlantService : public Service {
   void finish_step(std::uint64_t k, double t, const ReceivedCommand* cmd, StepResult r);
   void run_lockstep();
   void run_realtime();
+  std::string check_fault_sample(const idl::FaultCommand& f) const;
+  void apply_fault_commands(std::uint64_t k);
 
   std::vector<std::string> required_;
   std::unique_ptr<core::sim::Plant> plant_;
-  std::unique_ptr<core::channels::ActuatorChannel> actuator_;
-  std::unique_ptr<core::channels::SensorChannel> sensor_;
+  std::unique_ptr<ChannelSet> channels_;
   std::vector<TopicTiming> timing_;
 
   dds::DataWriter* measurement_writer_ = nullptr;
@@ -77,6 +80,10 @@ class PlantService : public Service {
   std::unique_ptr<TopicListener<idl::ActuatorCommand>> command_listener_;
   std::unique_ptr<TopicListener<idl::Heartbeat>> heartbeat_listener_;
   std::unique_ptr<TopicListener<idl::SafetyCommand>> safety_listener_;
+  std::unique_ptr<TopicListener<idl::FaultCommand>> fault_listener_;
+  std::mutex faults_mutex_;
+  std::vector<idl::FaultCommand> pending_faults_;
+  std::uint64_t faults_applied_ = 0, faults_refused_ = 0;
 
   StepMailbox<ReceivedCommand> commands_;
   StepMailbox<bool> rejected_;  ///< steps whose command, from the controller's writer, was bad

@@ -59,6 +59,27 @@ struct TempDir {
   }
 };
 
+/// ptsurg-plant on `domain` with no delays, faults or disturbance (the applied force
+/// of step k is then sat(u_k)), waiting only for the test's "controller".
+std::vector<std::string> plant_argv(int domain, const std::string& qos_file) {
+  std::vector<std::string> argv{std::string(PTSURG_TEST_SERVICE_DIR) + "/ptsurg-plant",
+                                "--config", kSource + "/deploy/scenarios/step.yaml",
+                                "--set", "sim.duration_s=0.05",
+                                "--domain", std::to_string(domain),
+                                "--profile", "ptsurg_test",
+                                "--qos-file", qos_file,
+                                "--require", "controller",
+                                "--startup-timeout-s", "20",
+                                "--step-timeout-s", "10"};
+  for (const char* key : {"input_delay_s", "output_delay_s", "disturbance_nm", "actuator_fault_nm", "sensor_fault_rad"})
+    for (int j = 0; j < 2; ++j)
+      for (const char* field : {"offset", "amplitude"}) {
+        argv.push_back("--set");
+        argv.push_back(fmt::format("channels.{}[{}].{}=0", key, j, field));
+      }
+  return argv;
+}
+
 }  // namespace
 
 TEST_CASE("the plant rejects bad commands without disturbing the run", "[dds][plant]") {
@@ -69,22 +90,7 @@ TEST_CASE("the plant rejects bad commands without disturbing the run", "[dds][pl
   t.profile = "ptsurg_test";
   auto log = make_logger("plant_test", "warn");
 
-  // No delays, faults or disturbance: the applied force of step k is sat(u_k).
-  std::vector<std::string> argv{std::string(PTSURG_TEST_SERVICE_DIR) + "/ptsurg-plant",
-                                "--config", kSource + "/deploy/scenarios/step.yaml",
-                                "--set", "sim.duration_s=0.05",
-                                "--domain", std::to_string(kDomain),
-                                "--profile", "ptsurg_test",
-                                "--qos-file", t.qos_file,
-                                "--require", "controller",
-                                "--startup-timeout-s", "20",
-                                "--step-timeout-s", "10"};
-  for (const char* key : {"input_delay_s", "output_delay_s", "disturbance_nm", "actuator_fault_nm", "sensor_fault_rad"})
-    for (int j = 0; j < 2; ++j)
-      for (const char* field : {"offset", "amplitude"}) {
-        argv.push_back("--set");
-        argv.push_back(fmt::format("channels.{}[{}].{}=0", key, j, field));
-      }
+  const std::vector<std::string> argv = plant_argv(kDomain, t.qos_file);
 
   StepMailbox<idl::JointMeasurement> measurements(128);
   StepMailbox<idl::GroundTruth> truths(128);
@@ -168,4 +174,92 @@ TEST_CASE("the plant rejects bad commands without disturbing the run", "[dds][pl
   CHECK(plant_log.find("exceeds the saturation level") != std::string::npos);
   CHECK(plant_log.find("beyond 1000 x u_max") != std::string::npos);
   CHECK(plant_log.find("2 steps held") != std::string::npos);
+}
+
+TEST_CASE("a FaultCommand changes a channel profile at run time and a bad one is refused", "[dds][plant]") {
+  constexpr int kFaultDomain = 51;
+  TempDir dir;
+  TransportOptions t;
+  t.domain_id = kFaultDomain;
+  t.qos_file = kSource + "/deploy/qos/ptsurg_qos.xml";
+  t.profile = "ptsurg_test";
+  auto log = make_logger("plant_fault_test", "warn");
+
+  StepMailbox<idl::JointMeasurement> measurements(128);
+  StepMailbox<idl::GroundTruth> truths(128);
+  TopicListener<idl::JointMeasurement> meas_listener(
+      topics::kJointMeasurement, log, nullptr,
+      [&](const idl::JointMeasurement& m, const eprosima::fastdds::dds::SampleInfo&) { measurements.put(m.stamp().k(), m); });
+  TopicListener<idl::GroundTruth> truth_listener(
+      topics::kGroundTruth, log, nullptr,
+      [&](const idl::GroundTruth& g, const eprosima::fastdds::dds::SampleInfo&) { truths.put(g.stamp().k(), g); });
+  Participant controller("ptsurg_test_controller", t, log);
+  Participant console("ptsurg_test_drill", t, log);
+  auto* cmd_writer = controller.writer<idl::ActuatorCommand>();
+  auto* hb_writer = controller.writer<idl::Heartbeat>();
+  auto* fault_writer = console.writer<idl::FaultCommand>();
+  controller.reader<idl::JointMeasurement>(&meas_listener);
+  controller.reader<idl::GroundTruth>(&truth_listener);
+
+  launcher::ChildProcess plant("plant", plant_argv(kFaultDomain, t.qos_file), dir.path / "plant.log");
+  for (int i = 0; i < 2000 && (matched_count(cmd_writer) == 0 || matched_count(fault_writer) == 0); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  REQUIRE(matched_count(fault_writer) > 0);
+  idl::Heartbeat hb;
+  hb.service("controller");
+  hb.state(idl::SERVICE_STATE_READY);
+  hb_writer->write(&hb);
+
+  auto fault = [](idl::FaultAction action, unsigned short joint, double offset) {
+    idl::FaultCommand f;
+    f.channel(idl::FAULT_CHANNEL_ACTUATOR_FAULT);
+    f.joint(joint);
+    f.action(action);
+    f.profile().onset_s(0.0);
+    f.profile().until_s(std::numeric_limits<double>::infinity());
+    f.profile().offset(offset);
+    f.issuer("test");
+    return f;
+  };
+  std::atomic<bool> never{false};
+  for (std::uint64_t k = 0; k < kSteps; ++k) {
+    idl::JointMeasurement m;
+    INFO("step " << k << "; plant log: " << launcher::tail_of(dir.path / "plant.log", 3));
+    REQUIRE(measurements.wait_take(k, m, std::chrono::seconds(20), never));
+    // Sent while the plant waits for command k: it takes effect at step k + 1.
+    if (k == 5) {
+      auto f = fault(idl::FAULT_ACTION_START, 0, 0.5);
+      fault_writer->write(&f);
+      idl::FaultCommand bad;  // a 5 s input delay is beyond what a channel accepts
+      bad.channel(idl::FAULT_CHANNEL_INPUT_DELAY);
+      bad.joint(1);
+      bad.action(idl::FAULT_ACTION_START);
+      bad.profile().until_s(std::numeric_limits<double>::infinity());
+      bad.profile().offset(5.0);
+      fault_writer->write(&bad);
+    }
+    if (k == 20) {
+      auto f = fault(idl::FAULT_ACTION_STOP, 0, 0.0);
+      fault_writer->write(&f);
+    }
+    if (k == 5 || k == 20) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    idl::ActuatorCommand c = command(k);
+    cmd_writer->write(&c);
+  }
+  for (std::uint64_t k = 0; k < kSteps; ++k) {
+    idl::GroundTruth g;
+    INFO("step " << k);
+    REQUIRE(truths.wait_take(k, g, std::chrono::seconds(10), never));
+    const double expected = k >= 6 && k <= 20 ? 0.5 : 0.0;
+    CHECK(g.f_a_nm()[0] == expected);
+    CHECK(g.f_a_nm()[1] == 0.0);
+    CHECK(g.tau_s()[1] == 0.0);  // the bad delay was not applied
+    const double u = 0.01 * static_cast<double>(k);
+    CHECK(g.force_nm()[0] == Approx(u + expected).margin(1e-15));
+  }
+  const auto status = plant.wait_for(std::chrono::seconds(10));
+  REQUIRE(status);
+  CHECK(status->ok());
+  const std::string plant_log = launcher::tail_of(dir.path / "plant.log", 200);
+  CHECK(plant_log.find("fault commands: 2 applied, 1 refused") != std::string::npos);
 }
