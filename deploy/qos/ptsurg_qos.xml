@@ -39,10 +39,14 @@
       <transport_descriptor>
         <transport_id>ptsurg_udp_transport</transport_id>
         <type>UDPv4</type>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>ptsurg_udp_loopback_transport</transport_id>
         <type>UDPv4</type>
+        <!-- unicast discovery reaches participant ids 0..31 of each peer (default 4: a
+             fifth participant of a domain would not be found by the initial peers) -->
+        <maxInitialPeersRange>32</maxInitialPeersRange>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>

@@ -12,6 +12,7 @@
 
 #include "config/scenario_loader.hpp"
 #include "core/sim/simulator.hpp"
+#include "services/launcher/child_process.hpp"
 #include "services/launcher/launcher.hpp"
 #include "services/launcher/shm_cleanup.hpp"
 
@@ -183,4 +184,42 @@ TEST_CASE("a killed controller fails the run naming it and leaves no shared memo
   const ShmCleanup left = clean_zombie_shm("/dev/shm", std::chrono::seconds(0));
   CHECK(left.removed.empty());
   CHECK(clean_orphan_ports(46).empty());
+}
+
+TEST_CASE("an operator ReferenceCommand replaces the scenario's reference", "[dds][launch]") {
+  TempDir logs;
+  const std::vector<std::string> overrides{"sim.duration_s=0.5"};
+  auto o = options(52, overrides, logs.path);
+  // The console publishes its setpoint before the run: transient-local, so the
+  // controller gets it when it matches and follows it from step 0.
+  Participant console("ptsurg_test_console", o.transport, make_logger("console", "warn"));
+  auto* writer = console.writer<ptsurg::idl::ReferenceCommand>();
+  ptsurg::idl::ReferenceCommand ref;
+  ref.r_rad({0.2, -0.3});
+  ref.event(true);
+  REQUIRE(writer->write(&ref));
+  const auto scenario = ptsurg::config::load_scenario(kStep, overrides);
+  LaunchResult r;
+  try {
+    r = launch(scenario, o);
+  } catch (const LaunchError& e) {
+    FAIL("launch failed (" << e.service() << "): " << e.what() << "; supervisor: "
+                            << tail_of(logs.path / "supervisor.log", 8));
+  }
+  // The setpoint reaches the controller when its reader has matched the console,
+  // within the first steps; from then on it is followed.
+  const auto r1 = r.trace.series("r_1"), r2 = r.trace.series("r_2");
+  REQUIRE(r1.size() == 500);
+  std::size_t first = 0;
+  while (first < r1.size() && r1[first] != 0.2) ++first;
+  WARN("operator reference followed from row " << first);
+  REQUIRE(first < 250);
+  for (std::size_t k = first; k < r1.size(); ++k) {
+    INFO("row " << k);
+    REQUIRE(r1[k] == 0.2);
+    REQUIRE(r2[k] == -0.3);
+  }
+  // and the robot goes there
+  const auto th2 = r.trace.series("theta_2");
+  CHECK(std::abs(th2.back() + 0.3) < std::abs(th2[first] + 0.3));
 }
