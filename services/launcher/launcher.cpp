@@ -226,6 +226,63 @@ core::sim::Trace build_trace(const Recorder& rec, ClockMode clock, std::size_t s
   return trace;
 }
 
+/// The alarms core::sim::simulate raises, from the recorded samples: the same
+/// core::safety::Supervisor, fed as in core/sim/simulator.cpp step 6 (ξ̂, f̂_a, e_y
+/// of StateEstimate k; r, u, saturation of ActuatorCommand k; h, τ of GroundTruth k).
+/// They give metrics.json its alarms and each fault's detection latency. (The
+/// supervisor service publishing Alarm samples is the supervisor issue's part.)
+std::vector<core::sim::AlarmRecord> replay_safety(const core::sim::Scenario& s, const Recorder& rec,
+                                                  std::size_t steps) {
+  std::vector<core::sim::AlarmRecord> alarms;
+  if (s.controller != core::controller::ControllerKind::kPtftc || !s.safety.enabled) return alarms;
+  core::safety::Supervisor supervisor(s.safety, core::sim::supervisor_setup(s));
+  const std::vector<double> events = s.reference.event_times();
+  std::size_t next_event = 0;
+  const double dt = s.sim.dt_s;
+  const auto& E = rec.estimates();
+  const auto& C = rec.commands();
+  const auto& G = rec.truths();
+  const idl::StateEstimate* e = nullptr;
+  const idl::ActuatorCommand* c = nullptr;
+  const idl::GroundTruth* g = nullptr;
+  for (std::size_t k = 0; k < steps; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    bool reference_step = false;
+    while (next_event < events.size() && events[next_event] <= t + 0.5 * dt) {
+      ++next_event;
+      reference_step = true;
+    }
+    if (E.present[k]) e = &E.samples[k];
+    if (C.present[k]) c = &C.samples[k];
+    if (G.present[k]) g = &G.samples[k];
+    if (e == nullptr || c == nullptr || g == nullptr) continue;
+    core::safety::SupervisorInput si;
+    si.has_estimate = true;
+    si.xi_hat = to_vec(e->xi_hat());
+    si.fs_hat = to_vec(e->fs_hat_rad());
+    si.fa_hat = to_vec(e->fa_hat_nm());
+    si.e_y = to_vec(e->e_y_rad());
+    si.has_reference = true;
+    si.r_rad = to_vec(c->r_rad());
+    si.has_command = true;
+    si.u_nm = to_vec(c->u_nm());
+    si.saturated = c->saturated();
+    si.reference_step = reference_step;
+    si.timebase_restart = k == 0;
+    const core::safety::TopicHealth health[] = {
+        {to_vec(g->h_s()).maxCoeff(), 0, 0}, {to_vec(g->tau_s()).maxCoeff(), 0, 0}, {}};
+    si.topics = health;
+    for (const auto& tr : supervisor.step(si, t)) {
+      if (tr.what != core::safety::TransitionKind::kRaised) continue;
+      const core::safety::Alarm& a = tr.alarm;
+      alarms.push_back({tr.t_s, a.onset_s, a.id, std::string(core::safety::to_string(a.code)),
+                        std::string(a.channel.view()), std::string(core::safety::to_string(a.priority)),
+                        std::string(core::safety::to_string(a.kind)), std::string(a.message.view())});
+    }
+  }
+  return alarms;
+}
+
 std::string num(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "null"; }
 
 }  // namespace
@@ -444,7 +501,7 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
     result.commands_rejected = std::max<std::size_t>(result.commands_rejected, G.samples[k].commands_rejected());
   }
   if (o.clock == ClockMode::kRealtime) result.realtime = realtime_stats(G);
-  result.metrics = core::sim::compute_metrics(scenario, result.trace);
+  result.metrics = core::sim::compute_metrics(scenario, result.trace, replay_safety(scenario, *recorder, steps));
   result.metrics.wall_s = result.wall_s;
   result.metrics.us_per_step = steps > 0 ? 1e6 * result.wall_s / static_cast<double>(steps) : 0.0;
   if (result.metrics.controller.empty()) result.metrics.controller = core::controller::to_string(scenario.controller);

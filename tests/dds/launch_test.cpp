@@ -99,6 +99,18 @@ void run_and_compare(int domain, const std::vector<std::string>& overrides) {
   require_equal_traces(sim.trace, r.trace);
   CHECK(r.metrics.tracking_rms_rad(0) == sim.metrics.tracking_rms_rad(0));
   CHECK(r.metrics.effort_rms(1) == sim.metrics.effort_rms(1));
+  // the same alarms, hence the same detection latencies
+  REQUIRE(r.metrics.alarms.size() == sim.metrics.alarms.size());
+  for (std::size_t i = 0; i < sim.metrics.alarms.size(); ++i) {
+    CHECK(r.metrics.alarms[i].code == sim.metrics.alarms[i].code);
+    CHECK(r.metrics.alarms[i].channel == sim.metrics.alarms[i].channel);
+    CHECK(r.metrics.alarms[i].t_s == sim.metrics.alarms[i].t_s);
+  }
+  REQUIRE(r.metrics.faults.size() == sim.metrics.faults.size());
+  for (std::size_t i = 0; i < sim.metrics.faults.size(); ++i) {
+    const double a = r.metrics.faults[i].detection_latency_s, b = sim.metrics.faults[i].detection_latency_s;
+    CHECK(((std::isnan(a) && std::isnan(b)) || a == b));
+  }
   CHECK(r.commands_held == 0);
   CHECK(r.commands_rejected == 0);
   REQUIRE(r.services.size() == 4);

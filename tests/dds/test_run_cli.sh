@@ -56,6 +56,25 @@ for s in plant estimator controller supervisor; do
 done
 [ -s "$TMP/run/scenario.yaml" ] || fail run "scenario.yaml missing"
 
+# --- fault-resilience: every file equal to sim's -----------------------------
+# The scenario's actuator fault and input delay (t = 20 s) and sensor fault
+# (t = 35 s) moved into a 3 s run: trace.csv byte for byte, metrics.json up to
+# its "runtime" member (alarms and detection latencies included).
+FR="$ROOT/deploy/scenarios/fault-resilience.yaml"
+FR_SET=(--set sim.duration_s=3
+        --set "channels.actuator_fault_nm[0].onset_s=1" --set "channels.actuator_fault_nm[1].onset_s=1"
+        --set "channels.input_delay_s[0].onset_s=1" --set "channels.input_delay_s[1].onset_s=1"
+        --set "channels.sensor_fault_rad[0].onset_s=2" --set "channels.sensor_fault_rad[1].onset_s=2")
+"$PTSURG" sim "$FR" "${FR_SET[@]}" --no-plots --out "$TMP/fr-sim" >"$TMP/fr-sim.out" 2>&1 \
+  || fail fault-resilience "ptsurg sim failed: $(tail -3 "$TMP/fr-sim.out")"
+"$PTSURG" run "$FR" "${FR_SET[@]}" --clock lockstep "${DDS[@]}" --no-plots --out "$TMP/fr-run" \
+  >"$TMP/fr-run.out" 2>&1 || fail fault-resilience "ptsurg run failed: $(tail -3 "$TMP/fr-run.out")"
+cmp -s "$TMP/fr-sim/trace.csv" "$TMP/fr-run/trace.csv" || fail fault-resilience "trace.csv differs from sim's"
+contract() { sed '/^  "runtime": {/,$d' "$1"; }
+diff <(contract "$TMP/fr-sim/metrics.json") <(contract "$TMP/fr-run/metrics.json") >"$TMP/fr.diff" \
+  || fail fault-resilience "metrics.json differs from sim's: $(head -5 "$TMP/fr.diff")"
+grep -q '"alarms": \[$' "$TMP/fr-run/metrics.json" || fail fault-resilience "no alarm raised (expected the faults' alarms)"
+
 # --- a killed controller ------------------------------------------------------
 "$PTSURG" run "$SCENARIO" --set sim.duration_s=300 --clock lockstep "${DDS[@]}" --no-plots --grace-s 1 \
   --out "$TMP/killed" >"$TMP/killed.out" 2>"$TMP/killed.err" &
