@@ -21,8 +21,13 @@ add_library(ptsurg_warnings INTERFACE)
 target_compile_options(ptsurg_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
   -Wno-sign-conversion)
 
+if(BUILD_TESTING)
+  enable_testing()  # before the libraries that register their own tests (safety_journal)
+endif()
+
 add_subdirectory(core)
 add_subdirectory(config)
+add_subdirectory(safety_journal)  # ptsurg::journal: the SQLite alarm journal (I/O, outside core)
 add_subdirectory(cli)
 if(PTSURG_WITH_DDS)
   add_subdirectory(idl)
@@ -30,7 +35,6 @@ if(PTSURG_WITH_DDS)
 endif()
 
 if(BUILD_TESTING)
-  enable_testing()
   add_subdirectory(tests)
   if(PTSURG_WITH_DDS)
     add_subdirectory(tests/dds)
