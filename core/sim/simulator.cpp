@@ -48,8 +48,6 @@ safety::SupervisorSetup supervisor_setup(const Scenario& s) {
   return setup;
 }
 
-namespace {
-
 AlarmRecord alarm_record(const safety::AlarmTransition& tr) {
   const safety::Alarm& a = tr.alarm;
   return {tr.t_s,
@@ -61,6 +59,8 @@ AlarmRecord alarm_record(const safety::AlarmTransition& tr) {
           std::string(safety::to_string(a.kind)),
           std::string(a.message.view())};
 }
+
+namespace {
 
 [[noreturn]] void diverged(long k, double t, const std::string& what) {
   std::ostringstream os;

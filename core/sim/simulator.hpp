@@ -35,6 +35,9 @@ struct SimResult {
 };
 
 /// The controller scenario.controller names, built from the scenario's nominal model.
+/// The metrics' record of one alarm transition (the same in `ptsurg sim` and `ptsurg run`).
+AlarmRecord alarm_record(const safety::AlarmTransition& transition);
+
 std::unique_ptr<controller::Controller> make_controller(const Scenario& scenario);
 
 /// What the supervisor watches in this scenario: T_p of observer and controller, the

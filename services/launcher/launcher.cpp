@@ -273,11 +273,7 @@ std::vector<core::sim::AlarmRecord> replay_safety(const core::sim::Scenario& s, 
         {to_vec(g->h_s()).maxCoeff(), 0, 0}, {to_vec(g->tau_s()).maxCoeff(), 0, 0}, {}};
     si.topics = health;
     for (const auto& tr : supervisor.step(si, t)) {
-      if (tr.what != core::safety::TransitionKind::kRaised) continue;
-      const core::safety::Alarm& a = tr.alarm;
-      alarms.push_back({tr.t_s, a.onset_s, a.id, std::string(core::safety::to_string(a.code)),
-                        std::string(a.channel.view()), std::string(core::safety::to_string(a.priority)),
-                        std::string(core::safety::to_string(a.kind)), std::string(a.message.view())});
+      if (tr.what == core::safety::TransitionKind::kRaised) alarms.push_back(core::sim::alarm_record(tr));
     }
   }
   return alarms;

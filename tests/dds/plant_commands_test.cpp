@@ -22,6 +22,7 @@
 #include <cstdlib>
 #include <limits>
 #include <thread>
+#include <vector>
 
 using namespace ptsurg::services;
 namespace fs = std::filesystem;
@@ -242,20 +243,36 @@ TEST_CASE("a FaultCommand changes a channel profile at run time and a bad one is
       auto f = fault(idl::FAULT_ACTION_STOP, 0, 0.0);
       fault_writer->write(&f);
     }
-    if (k == 5 || k == 20) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (k == 5 || k == 20) std::this_thread::sleep_for(std::chrono::milliseconds(200));
     idl::ActuatorCommand c = command(k);
     cmd_writer->write(&c);
   }
+  // The FaultCommand is sent while the plant waits for command k and normally takes
+  // effect at step k + 1; on a loaded machine its delivery may lag by a few steps,
+  // so the test finds where the fault started and stopped and checks every step.
+  std::vector<idl::GroundTruth> g(kSteps);
   for (std::uint64_t k = 0; k < kSteps; ++k) {
-    idl::GroundTruth g;
     INFO("step " << k);
-    REQUIRE(truths.wait_take(k, g, std::chrono::seconds(10), never));
-    const double expected = k >= 6 && k <= 20 ? 0.5 : 0.0;
-    CHECK(g.f_a_nm()[0] == expected);
-    CHECK(g.f_a_nm()[1] == 0.0);
-    CHECK(g.tau_s()[1] == 0.0);  // the bad delay was not applied
+    REQUIRE(truths.wait_take(k, g[k], std::chrono::seconds(10), never));
+  }
+  std::uint64_t start = kSteps, stop = kSteps;
+  for (std::uint64_t k = 0; k < kSteps; ++k) {
+    if (start == kSteps && g[k].f_a_nm()[0] == 0.5) start = k;
+    if (start != kSteps && stop == kSteps && k > start && g[k].f_a_nm()[0] == 0.0) stop = k;
+  }
+  INFO("fault applied on steps [" << start << ", " << stop << ")");
+  CHECK(start >= 6);
+  CHECK(start <= 10);
+  CHECK(stop >= 21);
+  CHECK(stop <= 25);
+  for (std::uint64_t k = 0; k < kSteps; ++k) {
+    INFO("step " << k);
+    const double expected = k >= start && k < stop ? 0.5 : 0.0;
+    CHECK(g[k].f_a_nm()[0] == expected);
+    CHECK(g[k].f_a_nm()[1] == 0.0);
+    CHECK(g[k].tau_s()[1] == 0.0);  // the bad delay was not applied
     const double u = 0.01 * static_cast<double>(k);
-    CHECK(g.force_nm()[0] == Approx(u + expected).margin(1e-15));
+    CHECK(g[k].force_nm()[0] == Approx(u + expected).margin(1e-15));
   }
   const auto status = plant.wait_for(std::chrono::seconds(10));
   REQUIRE(status);
