@@ -14,16 +14,6 @@
 #include <limits>
 #include <string>
 
-namespace {
-/// Counts heap allocations between construction and stop() (tests/support/alloc_counter.hpp).
-class AllocationScope {
- public:
-  long stop() { return scope_.stop().total(); }
-
- private:
-  ptsurg::support::AllocScope scope_;
-};
-}  // namespace
 
 using ptsurg::core::ConfigError;
 using ptsurg::core::Vec2;
@@ -80,18 +70,18 @@ TEST_CASE("allocation counter sees allocations", "[channels][alloc]") {
   static void* volatile sink = nullptr;
   [[maybe_unused]] static volatile double vsink = 0.0;
   {
-    AllocationScope scope;
+    ptsurg::support::AllocScope scope;
     sink = ::operator new(16);
-    const long n = scope.stop();
+    const long n = scope.stop().total();
     ::operator delete(sink);
     REQUIRE(n >= 1);
   }
 #if defined(__GLIBC__)
   {
-    AllocationScope scope;  // Eigen's heap goes through malloc, not operator new
+    ptsurg::support::AllocScope scope;  // Eigen's heap goes through malloc, not operator new
     Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(64, 0.0, 1.0);
     vsink = v.sum();
-    REQUIRE(scope.stop() >= 1);
+    REQUIRE(scope.stop().total() >= 1);
   }
 #endif
 }
@@ -307,14 +297,14 @@ TEST_CASE("channels do not allocate after construction", "[channels][alloc]") {
   ActuatorChannel act(c, kDt);
   SensorChannel sen(c, kDt, Vec2::Zero());
   Vec2 acc = Vec2::Zero();
-  AllocationScope scope;
+  ptsurg::support::AllocScope scope;
   for (int k = 0; k <= 5000; ++k) {  // wraps both rings
     const double t = t_of(k);
     act.push_command(t, Vec2{std::sin(t), 1.0});
     sen.push_truth(t, Vec2{t, -t});
     acc += act.applied_force(t) + sen.measure(t);
   }
-  const long allocations = scope.stop();
+  const long allocations = scope.stop().total();
   REQUIRE(acc.allFinite());
   REQUIRE(allocations == 0);
 }

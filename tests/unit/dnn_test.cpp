@@ -15,16 +15,6 @@
 #include <random>
 #include <string>
 
-namespace {
-/// Counts heap allocations between construction and stop() (tests/support/alloc_counter.hpp).
-class AllocationScope {
- public:
-  long stop() { return scope_.stop().total(); }
-
- private:
-  ptsurg::support::AllocScope scope_;
-};
-}  // namespace
 
 using ptsurg::core::ConfigError;
 using namespace ptsurg::core::controller;
@@ -253,18 +243,18 @@ TEST_CASE("initial weights are deterministic from the seed", "[dnn]") {
 
 TEST_CASE("forward, regression and update do not allocate", "[dnn][alloc]") {
   {  // the counter works (Eigen allocates through malloc)
-    AllocationScope scope;
+    ptsurg::support::AllocScope scope;
     Eigen::VectorXd v = Eigen::VectorXd::Zero(50);
     [[maybe_unused]] static volatile double sink = 0.0;
     sink = v.sum();
-    REQUIRE(scope.stop() >= 1);
+    REQUIRE(scope.stop().total() >= 1);
   }
   for (const DnnConfig& c : {architecture_a(), architecture_b()}) {
     Dnn dnn(c);
     Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(dnn.input_dim(), -1.0, 1.0);
     Eigen::VectorXd g = Eigen::VectorXd::Constant(dnn.output_dim(), 0.5);
     double acc = 0.0;
-    AllocationScope scope;
+    ptsurg::support::AllocScope scope;
     for (int k = 0; k < 50; ++k) {
       x(0) = 0.01 * k;
       acc += dnn.forward(x).sum();
@@ -272,7 +262,7 @@ TEST_CASE("forward, regression and update do not allocate", "[dnn][alloc]") {
       dnn.update(g, 3.0, 1e-3);
       acc += dnn.regression(0)(1, 2);  // re-runs the stale forward pass
     }
-    const long allocations = scope.stop();
+    const long allocations = scope.stop().total();
     REQUIRE(std::isfinite(acc));
     REQUIRE(allocations == 0);
   }
