@@ -16,6 +16,7 @@ cmake --build build --target ptsurg ptsurg-plant ptsurg-estimator ptsurg-control
 scenario="${1:-deploy/scenarios/step.yaml}"
 shift || true
 name="$(basename "$scenario" .yaml)"
+mkdir -p out
 out="out/$name"
 build/cli/ptsurg run "$scenario" --out "$out" --force "$@"
 echo
