@@ -9,6 +9,7 @@
 #include "core/sim/simulator.hpp"
 #include "services/launcher/child_process.hpp"
 #include "services/launcher/launcher.hpp"
+#include "tests/dds/launch_fixture.hpp"
 
 #include <catch2/catch.hpp>
 #include <unistd.h>
@@ -22,36 +23,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kSource = PTSURG_SOURCE_DIR;
-const std::string kStep = kSource + "/deploy/scenarios/step.yaml";
+const std::string& kStep = ptsurg::testing::kStepScenario;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "ptsurg-launch-test-XXXXXX").string();
-    REQUIRE(::mkdtemp(tmpl.data()) != nullptr);
-    path = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
+using ptsurg::testing::TempDir;
 
 LaunchOptions options(int domain, const std::vector<std::string>& overrides, const fs::path& logs) {
-  LaunchOptions o;
-  o.scenario_file = kStep;
-  o.overrides = overrides;
-  o.clock = ClockMode::kLockstep;
-  o.transport.domain_id = domain;
-  o.transport.qos_file = kSource + "/deploy/qos/ptsurg_qos.xml";
-  o.transport.profile = "ptsurg_test";
-  o.service_dir = PTSURG_TEST_SERVICE_DIR;
-  o.log_dir = logs;
-  o.startup_timeout_s = 20.0;
-  o.step_timeout_s = 10.0;
-  o.grace_s = 3.0;
-  return o;
+  return ptsurg::testing::launch_options(domain, overrides, logs);
 }
 
 }  // namespace
