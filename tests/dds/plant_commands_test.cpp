@@ -139,6 +139,10 @@ TEST_CASE("the plant rejects bad commands without disturbing the run", "[dds][pl
       c = command(k);
       c.u_s_nm({13.0, 0.0});  // above u_max = 12 N m: not a saturated command
       bad_writer->write(&c);
+      // Reliable: wait until the plant's reader holds all three before the good
+      // command can overtake them on a loaded machine (a fixed sleep was flaky).
+      REQUIRE(bad_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0)) ==
+              eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     idl::ActuatorCommand c = command(k);
