@@ -22,7 +22,13 @@
     ptsurg_state_writer / ptsurg_state_reader    Heartbeat (keyed by service):
         reliable, transient-local, last sample per instance
     ptsurg_event_writer / ptsurg_event_reader    ReferenceCommand, FaultCommand,
-        Alarm, AlarmAck, SafetyCommand: reliable, transient-local, last 100
+        SafetyCommand: reliable, transient-local, last 100
+    ptsurg_alarm_writer / ptsurg_alarm_reader    Alarm (keyed by alarm id):
+        reliable, transient-local, last sample per alarm, up to 512 alarms: a
+        console that joins late gets the current state of every alarm
+    ptsurg_request_writer / ptsurg_request_reader  AlarmAck (operator requests):
+        reliable, VOLATILE, so that a restarted supervisor is never replayed an
+        old acknowledgement or RESUME
     ptsurg_record_reader                         the launcher's recorder: as
         ptsurg_loop_reader with a deeper history
 -->
@@ -245,6 +251,72 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+
+    <data_writer profile_name="ptsurg_alarm_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>512</max_samples>
+          <max_instances>512</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="ptsurg_alarm_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>512</max_samples>
+          <max_instances>512</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+
+    <data_writer profile_name="ptsurg_request_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>100</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="ptsurg_request_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>100</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>

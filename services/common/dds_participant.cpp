@@ -29,6 +29,8 @@ const char* writer_profile(EndpointKind k) {
     case EndpointKind::kLoop: return "ptsurg_loop_writer";
     case EndpointKind::kState: return "ptsurg_state_writer";
     case EndpointKind::kEvent: return "ptsurg_event_writer";
+    case EndpointKind::kAlarm: return "ptsurg_alarm_writer";
+    case EndpointKind::kRequest: return "ptsurg_request_writer";
   }
   return "";
 }
@@ -38,6 +40,8 @@ const char* reader_profile(EndpointKind k) {
     case EndpointKind::kLoop: return "ptsurg_loop_reader";
     case EndpointKind::kState: return "ptsurg_state_reader";
     case EndpointKind::kEvent: return "ptsurg_event_reader";
+    case EndpointKind::kAlarm: return "ptsurg_alarm_reader";
+    case EndpointKind::kRequest: return "ptsurg_request_reader";
   }
   return "";
 }

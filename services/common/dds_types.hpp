@@ -22,7 +22,10 @@
 namespace ptsurg::services {
 
 /// The endpoint profiles of deploy/qos/ptsurg_qos.xml.
-enum class EndpointKind { kLoop, kState, kEvent };
+///   kLoop     timed loop topics        kState    last sample per key (heartbeats)
+///   kEvent    operator / drill events  kAlarm    last sample per alarm id, many ids
+///   kRequest  operator requests: reliable but VOLATILE, never replayed
+enum class EndpointKind { kLoop, kState, kEvent, kAlarm, kRequest };
 
 template <class T>
 struct TopicTraits;
@@ -43,8 +46,8 @@ PTSURG_TOPIC_TRAITS(GroundTruth, topics::kGroundTruth, EndpointKind::kLoop);
 PTSURG_TOPIC_TRAITS(ReferenceCommand, topics::kReferenceCommand, EndpointKind::kEvent);
 PTSURG_TOPIC_TRAITS(FaultCommand, topics::kFaultCommand, EndpointKind::kEvent);
 PTSURG_TOPIC_TRAITS(Heartbeat, topics::kHeartbeat, EndpointKind::kState);
-PTSURG_TOPIC_TRAITS(Alarm, topics::kAlarm, EndpointKind::kEvent);
-PTSURG_TOPIC_TRAITS(AlarmAck, topics::kAlarmAck, EndpointKind::kEvent);
+PTSURG_TOPIC_TRAITS(Alarm, topics::kAlarm, EndpointKind::kAlarm);
+PTSURG_TOPIC_TRAITS(AlarmAck, topics::kAlarmAck, EndpointKind::kRequest);
 PTSURG_TOPIC_TRAITS(SafetyCommand, topics::kSafetyCommand, EndpointKind::kEvent);
 
 #undef PTSURG_TOPIC_TRAITS

@@ -92,6 +92,30 @@ TEST_CASE("loop endpoints get the computed deadline and lifespan and the static 
   CHECK(hb->get_qos().deadline().period == eprosima::fastrtps::c_TimeInfinite);
 }
 
+TEST_CASE("alarms are kept per id for late consoles; operator requests are never replayed", "[qos][xml][dds]") {
+  TransportOptions t;
+  t.domain_id = kDomain;
+  t.qos_file = kQosFile;
+  t.profile = "ptsurg_test";
+  Participant p("ptsurg_qos_alarm_test", t, make_logger("qos_test3", "warn"));
+
+  const fdds::DataWriterQos alarm = p.writer<idl::Alarm>()->get_qos();
+  CHECK(alarm.durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  CHECK(alarm.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS);
+  CHECK(alarm.history().depth == 1);  // per instance: the current state of each alarm
+  CHECK(alarm.resource_limits().max_instances >= 100);
+  const fdds::DataReaderQos alarm_r = p.reader<idl::Alarm>(nullptr)->get_qos();
+  CHECK(alarm_r.durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+
+  const fdds::DataWriterQos ack = p.writer<idl::AlarmAck>()->get_qos();
+  CHECK(ack.durability().kind == fdds::VOLATILE_DURABILITY_QOS);
+  CHECK(ack.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS);
+  CHECK(p.reader<idl::AlarmAck>(nullptr)->get_qos().durability().kind == fdds::VOLATILE_DURABILITY_QOS);
+
+  // A late plant still learns of a HOLD in force.
+  CHECK(p.writer<idl::SafetyCommand>()->get_qos().durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+}
+
 TEST_CASE("a missing profile or file is a clear error", "[qos][xml]") {
   TransportOptions t;
   t.domain_id = kDomain;
