@@ -33,7 +33,7 @@ ptsurg_core_area(dnn SOURCES ${dnn_src})
 ptsurg_core_area(controller SOURCES ${controller_src}
   DEPS ptsurg_core_model ptsurg_core_timebase ptsurg_core_dnn)
 ptsurg_core_area(observer SOURCES ${observer_src} DEPS ptsurg_core_model ptsurg_core_timebase)
-ptsurg_core_area(safety SOURCES ${safety_src})
+ptsurg_core_area(safety SOURCES ${safety_src} DEPS ptsurg_core_model)
 ptsurg_core_area(sim SOURCES ${sim_src}
   DEPS ptsurg_core_model ptsurg_core_channels ptsurg_core_timebase ptsurg_core_dnn
        ptsurg_core_controller ptsurg_core_observer ptsurg_core_safety)
