@@ -27,6 +27,10 @@ void PlantService::configure() {
   plant_->reset(s.initial_theta_rad, s.initial_theta_dot_rad_s);
   channels_ = std::make_unique<ChannelSet>(s.channels, s.sim.dt_s, s.initial_theta_rad);
   timing_ = loop_timing(s, options().qos_margin_s);
+  hold_law_ = std::make_unique<core::safety::HoldLaw>(s.robot, s.channels.u_max_nm);
+  command_deadline_s_ = timing_[2].deadline_s;
+  log().info("self-HOLD after {:.1f} ms without a valid command (the ActuatorCommand deadline){}",
+             command_deadline_s_ * 1e3, options().clock == ClockMode::kLockstep ? " under realtime; lockstep: after --step-timeout-s" : "");
 }
 
 std::string PlantService::check_command_sample(const idl::ActuatorCommand& c, const dds::SampleInfo& info) {
@@ -76,21 +80,14 @@ void PlantService::activate() {
 
   safety_listener_ = std::make_unique<TopicListener<idl::SafetyCommand>>(
       topics::kSafetyCommand, logger(), nullptr, [this](const idl::SafetyCommand& sc, const dds::SampleInfo&) {
-        switch (sc.action()) {
-          case idl::SAFETY_ACTION_HOLD:
-            hold_ = true;
-            log().warn("safety: HOLD ({}): holding the last valid command", sc.reason().to_string());
-            break;
-          case idl::SAFETY_ACTION_RESUME:
-            hold_ = false;
-            log().warn("safety: RESUME ({})", sc.reason().to_string());
-            break;
-          case idl::SAFETY_ACTION_STOP:
-            log().warn("safety: STOP ({})", sc.reason().to_string());
-            request_stop();
-            break;
-          case idl::SAFETY_ACTION_NONE: break;
+        if (sc.action() == idl::SAFETY_ACTION_STOP) {
+          log().warn("safety: STOP ({})", sc.reason().to_string());
+          request_stop();
+          return;
         }
+        if (sc.action() == idl::SAFETY_ACTION_NONE) return;
+        std::lock_guard<std::mutex> lock(safety_mutex_);
+        pending_safety_.push_back(sc);
       });
   participant().reader<idl::SafetyCommand>(safety_listener_.get());
 
@@ -206,14 +203,52 @@ void PlantService::wait_for_required_services() {
   }
 }
 
+void PlantService::apply_safety_commands(std::uint64_t k) {
+  std::vector<idl::SafetyCommand> commands;
+  {
+    std::lock_guard<std::mutex> lock(safety_mutex_);
+    commands.swap(pending_safety_);
+  }
+  for (const auto& sc : commands) {
+    const std::string who = sc.operator_id().size() > 0 ? sc.operator_id().to_string() : "supervisor";
+    if (sc.action() == idl::SAFETY_ACTION_HOLD) {
+      enter_hold(k, idl::PLANT_MODE_HOLD_SUPERVISOR,
+                 fmt::format("HOLD from {} (alarm {:08x}): {}", who, sc.alarm_id(), sc.reason().to_string()));
+    } else if (sc.action() == idl::SAFETY_ACTION_RESUME) {
+      if (!holding()) continue;
+      mode_ = idl::PLANT_MODE_RUN;
+      last_valid_command_ns_ = monotonic_ns();
+      log().warn("step {}: RESUME by {} ({}): applying the controller's commands again", k, who,
+                 sc.reason().to_string());
+      set_state(idl::SERVICE_STATE_RUNNING, "");
+    }
+  }
+}
+
+void PlantService::enter_hold(std::uint64_t k, idl::PlantMode mode, const std::string& reason) {
+  if (mode_ == idl::PLANT_MODE_HOLD_SUPERVISOR) return;  // already held, by the supervisor
+  if (mode_ == mode) return;
+  if (!holding()) {
+    hold_law_->engage(last_y_);
+    ++holds_entered_;
+  }
+  mode_ = mode;
+  const Vec2& p = hold_law_->posture_rad();
+  log().warn("step {}: {}; holding the posture [{:.4f}, {:.4f}] rad", k, reason, p(0), p(1));
+  set_state(idl::SERVICE_STATE_RUNNING, "HOLD: " + reason);
+}
+
 void PlantService::publish_measurement(std::uint64_t k, double t) {
   channels_->push_truth(t, plant_->theta_rad());
   const Vec2 y = channels_->sensor().measure(t);
+  last_y_ = y;
+  apply_safety_commands(k);
   idl::JointMeasurement m;
   m.stamp().k(k);
   m.stamp().t_s(t);
   m.y_rad(to_array<2>(y));
   m.u_applied_nm(to_array<2>(u_applied_prev_));
+  m.mode(mode_);
   m.stamp().wall_ns(monotonic_ns());
   publish(measurement_writer_, m, log());
 }
@@ -221,15 +256,19 @@ void PlantService::publish_measurement(std::uint64_t k, double t) {
 void PlantService::finish_step(std::uint64_t k, double t, const ReceivedCommand* cmd, StepResult r) {
   const double dt = scenario().sim.dt_s;
   Vec2 u = last_valid_u_;
-  if (cmd != nullptr && !hold_.load()) {
+  if (cmd != nullptr) last_valid_command_ns_ = cmd->received_ns;
+  if (holding()) {
+    u = hold_law_->command();
+    r.held = true;
+    ++commands_held_;
+  } else if (cmd != nullptr) {
     u = to_vec(cmd->command.u_nm());
     last_valid_u_ = u;
   } else {
     r.held = true;
     ++commands_held_;
     if (commands_held_ <= 20 || commands_held_ % 1000 == 0)
-      log().warn("step {}: {}; holding the last valid command ({} held so far)", k,
-                 hold_.load() ? "safety hold" : "no valid command", commands_held_);
+      log().warn("step {}: no valid command; holding the last valid command ({} held so far)", k, commands_held_);
   }
   channels_->push_command(t, u);
   const core::channels::ActuatorChannel& actuator = channels_->actuator();
@@ -276,14 +315,24 @@ void PlantService::run_lockstep() {
     ReceivedCommand cmd;
     bool got = false, rejected = false;
     bool dummy = false;
+    if (holding()) {
+      // Nobody paces a held plant: real time. A command that arrives is dropped.
+      std::this_thread::sleep_for(std::chrono::duration<double>(dt));
+      commands_.wait_take(k, cmd, std::chrono::milliseconds(0), stop_flag());
+      finish_step(k, t, nullptr, {});
+      continue;
+    }
     const auto until = std::chrono::steady_clock::now() + step_timeout;
     while (!got && !rejected) {
       got = commands_.wait_take(k, cmd, std::chrono::milliseconds(5), stop_flag());
       if (!got) rejected = rejected_.wait_take(k, dummy, std::chrono::milliseconds(0), stop_flag());
       if (stop_requested()) return;
-      if (!got && !rejected && std::chrono::steady_clock::now() >= until)
-        throw RunError(fmt::format("no command for step {} within {:g} s: is the controller running?", k,
-                                   options().step_timeout_s));
+      if (!got && !rejected && std::chrono::steady_clock::now() >= until) {
+        enter_hold(k, idl::PLANT_MODE_HOLD_COMMAND_DEADLINE,
+                   fmt::format("no command for step {} within {:g} s: is the controller running?", k,
+                               options().step_timeout_s));
+        break;
+      }
     }
     finish_step(k, t, got ? &cmd : nullptr, {});
   }
@@ -294,6 +343,8 @@ void PlantService::run_realtime() {
   const auto period_ns = static_cast<std::int64_t>(std::llround(dt * 1e9));
   const std::int64_t window_ns = period_ns * 9 / 10;
   const std::int64_t t0_ns = monotonic_ns() + 10'000'000;  // 10 ms lead
+  const auto deadline_ns = static_cast<std::int64_t>(std::llround(command_deadline_s_ * 1e9));
+  last_valid_command_ns_ = t0_ns;
   for (std::uint64_t k = 0; k < steps() && !stop_requested(); ++k) {
     const double t = static_cast<double>(k) * dt;
     const std::int64_t release_ns = t0_ns + static_cast<std::int64_t>(k) * period_ns;
@@ -315,6 +366,11 @@ void PlantService::run_realtime() {
     const bool got = commands_.wait_take(k, cmd, std::chrono::nanoseconds(wait_ns), stop_flag());
     if (stop_requested()) return;
     if (got) r.latency_ns = cmd.received_ns - sent_ns;
+    if (!got && !holding() && monotonic_ns() - last_valid_command_ns_ > deadline_ns)
+      enter_hold(k, idl::PLANT_MODE_HOLD_COMMAND_DEADLINE,
+                 fmt::format("no valid command for {:.1f} ms (deadline {:.1f} ms)",
+                             static_cast<double>(monotonic_ns() - last_valid_command_ns_) * 1e-6,
+                             command_deadline_s_ * 1e3));
     finish_step(k, t, got ? &cmd : nullptr, r);
   }
 }
@@ -331,10 +387,10 @@ void PlantService::run() {
 
 void PlantService::deactivate() {
   log().info("{} of {} steps; commands: {} applied, {} rejected, {} late, {} steps held; {} periods missed; "
-             "fault commands: {} applied, {} refused",
+             "fault commands: {} applied, {} refused; {} safe holds{}",
              steps_done_, steps(), command_listener_ ? command_listener_->counters().samples.load() : 0,
              commands_rejected_.load(), commands_late_.load(), commands_held_, periods_missed_, faults_applied_,
-             faults_refused_);
+             faults_refused_, holds_entered_, holding() ? " (ended in HOLD)" : "");
 }
 
 int plant_main(int argc, char** argv) {

@@ -15,14 +15,25 @@
 //   5. plant.advance over [t_k, t_k + dt]
 //
 // Before step 0 it waits until the services named by --require report READY on
-// ptsurg/heartbeat. SafetyCommand HOLD makes it hold its last valid command,
-// RESUME lifts that, STOP ends the run. A FaultCommand starts, stops or changes
-// one channel profile; it takes effect at the start of the next step
-// (channel_set.hpp). The timing QoS stays the one computed from the scenario.
+// ptsurg/heartbeat. A FaultCommand starts, stops or changes one channel profile;
+// it takes effect at the start of the next step (channel_set.hpp). The timing QoS
+// stays the one computed from the scenario's delay bounds: a drill that exceeds
+// them is what the supervisor's delay-bound alarm is for.
+//
+// Safe hold (docs/safety.md): in HOLD the plant applies core::safety::HoldLaw — the
+// nominal static force at the posture it measured when the hold began — and
+// ignores the controller until a SafetyCommand RESUME. It enters HOLD
+//   - on a SafetyCommand HOLD, at the start of the next step (within one period);
+//   - by itself when no valid command has arrived for the ActuatorCommand deadline
+//     (timing_qos.hpp; realtime, wall time), or, under lockstep, within
+//     --step-timeout-s; the lockstep run then goes on in HOLD at real-time pace.
+// The mode is in every JointMeasurement (RUN, HOLD_SUPERVISOR,
+// HOLD_COMMAND_DEADLINE) and in the heartbeat's detail. STOP ends the run.
 //
 // Inputs:  ptsurg/actuator_command, ptsurg/safety_command, ptsurg/fault_command, ptsurg/heartbeat
 // Outputs: ptsurg/joint_measurement, ptsurg/ground_truth
 
+#include "core/safety/hold_law.hpp"
 #include "core/sim/plant.hpp"
 #include "services/plant/channel_set.hpp"
 #include "services/common/service.hpp"
@@ -68,6 +79,10 @@ class PlantService : public Service {
   void run_realtime();
   std::string check_fault_sample(const idl::FaultCommand& f) const;
   void apply_fault_commands(std::uint64_t k);
+  /// Applies a pending SafetyCommand at the start of step k.
+  void apply_safety_commands(std::uint64_t k);
+  void enter_hold(std::uint64_t k, idl::PlantMode mode, const std::string& reason);
+  bool holding() const { return mode_ != idl::PLANT_MODE_RUN; }
 
   std::vector<std::string> required_;
   std::unique_ptr<core::sim::Plant> plant_;
@@ -92,7 +107,15 @@ class PlantService : public Service {
 
   std::mutex heartbeats_mutex_;
   std::map<std::string, idl::ServiceState> heartbeats_;
-  std::atomic<bool> hold_{false};
+
+  std::mutex safety_mutex_;
+  std::vector<idl::SafetyCommand> pending_safety_;  ///< from the listener, applied by the step loop
+  idl::PlantMode mode_ = idl::PLANT_MODE_RUN;       ///< step loop only
+  std::unique_ptr<core::safety::HoldLaw> hold_law_;
+  core::Vec2 last_y_ = core::Vec2::Zero();          ///< the measurement of the current step
+  std::int64_t last_valid_command_ns_ = 0;          ///< realtime: when the last valid command arrived
+  double command_deadline_s_ = 0.0;
+  std::uint64_t holds_entered_ = 0;
 
   core::Vec2 last_valid_u_ = core::Vec2::Zero();
   core::Vec2 u_applied_prev_ = core::Vec2::Zero();  ///< u_τ(t_{k−1}), the drive's report
