@@ -209,6 +209,19 @@ void describe(V& v, core::controller::DnnConfig& s) {
 }
 
 template <class V>
+void describe(V& v, core::controller::FaultPredictorConfig& s) {
+  v.field("enabled", s.enabled);
+  v.field("horizon_s", s.horizon_s);
+  v.field("omega0_rad_s", s.omega0_rad_s);
+  v.field("omega_min_rad_s", s.omega_min_rad_s);
+  v.field("omega_max_rad_s", s.omega_max_rad_s);
+  v.field("sogi_gain", s.sogi_gain);
+  v.field("fll_gain", s.fll_gain);
+  v.field("derivative_cutoff_rad_s", s.derivative_cutoff_rad_s);
+  v.field("amplitude_floor_nm_s", s.amplitude_floor_nm_s);
+}
+
+template <class V>
 void describe(V& v, core::controller::PtftcConfig& s) {
   v.field("timebase", s.timebase);
   v.field("a_m", s.a_m);
@@ -225,6 +238,7 @@ void describe(V& v, core::controller::PtftcConfig& s) {
   v.field("delta_min", s.delta_min);
   v.field("nominal_feedforward", s.nominal_feedforward);
   v.field("compensate_actuator_fault", s.compensate_actuator_fault);
+  v.field("fa_predictor", s.fa_predictor);
 }
 
 template <class V>

@@ -33,6 +33,7 @@ void PtftcConfig::validate(const std::string& prefix) const {
   check::non_negative(prefix + ".sigma_delta", sigma_delta);
   check::non_negative(prefix + ".alpha6", alpha6);
   check::positive(prefix + ".delta_min", delta_min);
+  fa_predictor.validate(prefix + ".fa_predictor");
 }
 
 void SmcConfig::validate(const std::string& prefix) const {

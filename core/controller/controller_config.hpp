@@ -5,6 +5,7 @@
 
 #include "core/common.hpp"
 #include "core/controller/dnn.hpp"
+#include "core/controller/fault_predictor.hpp"
 #include "core/timebase/time_base.hpp"
 
 namespace ptsurg::core::controller {
@@ -42,6 +43,9 @@ struct PtftcConfig {
   bool nominal_feedforward = true;
   /// Active fault compensation: subtract the observer's f̂_a from u.
   bool compensate_actuator_fault = true;
+  /// With compensate_actuator_fault: subtract f̂_a predicted over the input delay
+  /// instead (core/controller/fault_predictor.hpp).
+  FaultPredictorConfig fa_predictor{};
 
   void validate(const std::string& prefix = "controller.ptftc") const;
 };

@@ -37,7 +37,8 @@ PtftcController::PtftcController(const PtftcConfig& config, const model::RobotPa
       model_(nominal),
       u_max_(u_max_nm),
       tbg_(config.timebase),
-      dnn_(config.dnn) {
+      dnn_(config.dnn),
+      fa_predictor_(config.fa_predictor) {
   k_ = gain_from(config_.a_m, config_.k_i, "controller.ptftc.a_m");
   k_r_ = gain_from(config_.a_r, config_.k_i, "controller.ptftc.a_r");
   a_m_ = config_.a_m;
@@ -50,6 +51,7 @@ PtftcController::PtftcController(const PtftcConfig& config, const model::RobotPa
 void PtftcController::reset(double t0_s, const Vec2& y0_rad) {
   tbg_.restart(t0_s);
   dnn_.reset();
+  fa_predictor_.reset();
   sigma_.setZero();
   delta_.setZero();
   x_m_.setZero();
@@ -95,7 +97,7 @@ const ControlOutput& PtftcController::step(const ControlInput& in, double dt_s) 
     m_bar = model_.inertia(Vec2::Zero());
     u = m_bar * v;
   }
-  if (config_.compensate_actuator_fault) u -= in.fa_hat;
+  if (config_.compensate_actuator_fault) u -= fa_predictor_.step(in.fa_hat, dt_s);
   const Vec2 u_s = channels::saturate(u, u_max_);  // (35)
 
   if (dt_s > 0.0) {

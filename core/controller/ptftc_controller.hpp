@@ -7,6 +7,7 @@
 //   v  = −K x̄ − ρ K_r ẑ + K_Δ Δ − φ̂(ẑ_a)                             (77)
 //        with x̄ = ẑ (setpoint) or x̂ (filter), K, K_r from A_m = 𝒜 − ℬK, A_r = 𝒜 − ℬK_r
 //   u  = M̄(θ̂)(v + r̈) + C̄(θ̂, θ̂̇)θ̂̇ + K̄(r) + D̄θ̂̇ − f̂_a   (nominal_feedforward; else u = M̄(0) v − f̂_a)
+//        f̂_a → f̂_a(t + h) predicted over the input delay when fa_predictor.enabled
 //   u_s = sat(u)                                                        (35)
 //   Δ' = Γ_Δ(−σ_Δ Δ − ρΔ − Δ (‖ẑᵀPℬΔu‖ + ‖e_yᵀ𝓜ᵀΔu‖ + α₆‖𝓜ᵀΔu‖²)/‖Δ‖² + Δu)  (78)
 //   Vec(ϑ̂_j)' = Γ_ϑ(−σ_ϑ Vec(ϑ̂_j) − ρ Vec(ϑ̂_j) + Ψ_jᵀℬᵀPẑ + Ψ_jᵀ𝓜e_y)          (79)
@@ -17,6 +18,7 @@
 #include "core/controller/controller.hpp"
 #include "core/controller/controller_config.hpp"
 #include "core/controller/dnn.hpp"
+#include "core/controller/fault_predictor.hpp"
 #include "core/model/robot_model.hpp"
 #include "core/timebase/time_base.hpp"
 
@@ -36,6 +38,7 @@ class PtftcController final : public Controller {
   const Mat6& p() const { return p_; }
   const Dnn& dnn() const { return dnn_; }
   const Vec6& z_hat() const { return z_hat_; }
+  const FaultPredictor& fa_predictor() const { return fa_predictor_; }
 
  private:
   PtftcConfig config_;
@@ -43,6 +46,7 @@ class PtftcController final : public Controller {
   Vec2 u_max_;
   timebase::TimeBaseGenerator tbg_;
   Dnn dnn_;
+  FaultPredictor fa_predictor_;
   Eigen::Matrix<double, 2, 6> k_, k_r_;
   Mat6 p_;
   Mat6 a_m_;

@@ -140,6 +140,16 @@ controller:
     delta_min: 1.0e-6     # chosen: guard of (78) at |Delta| -> 0
     nominal_feedforward: true  # chosen: M(θ̂)(v + r̈) + C θ̂̇ + K(r) + D θ̂̇
     compensate_actuator_fault: true  # chosen: subtract the observer's f_a estimate from u
+    fa_predictor:         # f_a_hat predicted over the input delay (docs/control-design.md §2, choice 7)
+      enabled: false      # chosen: tau <= 3 ms here, nothing to predict over
+      horizon_s: 0.0      # chosen (unused while disabled)
+      omega0_rad_s: 2.0   # chosen
+      omega_min_rad_s: 0.5    # chosen
+      omega_max_rad_s: 20.0   # chosen
+      sogi_gain: 1.4          # chosen
+      fll_gain: 2.0           # chosen
+      derivative_cutoff_rad_s: 10.0  # chosen
+      amplitude_floor_nm_s: 0.05     # chosen
   smc:                    # baseline: boundary-layer sliding mode (stands in for [38])
     lambda: 40.0          # chosen: best fault-free step (docs/control-design.md)
     eta: 200.0            # chosen: idem

@@ -124,6 +124,7 @@ TEST_CASE("the schema table maps every member of every Config struct", "[config]
   check_table_complete<observer::ObserverConfig>("ObserverConfig");
   check_table_complete<controller::DnnConfig>("DnnConfig");
   check_table_complete<controller::PtftcConfig>("PtftcConfig");
+  check_table_complete<controller::FaultPredictorConfig>("FaultPredictorConfig");
   check_table_complete<controller::SmcConfig>("SmcConfig");
   check_table_complete<controller::PidConfig>("PidConfig");
   check_table_complete<sim::MetricsConfig>("MetricsConfig");
