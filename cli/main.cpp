@@ -9,8 +9,10 @@
 #include "config/scenario_loader.hpp"
 #include "core/common.hpp"
 #include "core/sim/simulator.hpp"
+#include "cli/alarm_history.hpp"
 #ifdef PTSURG_WITH_DDS
 #include "services/launcher/run_command.hpp"
+#include "services/supervisor/alarms_console.hpp"
 #endif
 
 #include <CLI/CLI.hpp>
@@ -101,6 +103,19 @@ int main(int argc, char** argv) {
   CLI::App* run = ptsurg::services::launcher::add_run_subcommand(app, run_opts, dds_opts, add_run_options);
 #endif
 
+  ptsurg::cli::AlarmHistoryOptions history_opts;
+  CLI::App* alarms = app.add_subcommand(
+      "alarms",
+      "The safety supervisor's alarms: --journal FILE lists a journal's history (table, or --json); "
+      "--live joins the domain and shows the open alarms; ack ID, resume, pause-audio send an "
+      "operator request to the supervisor.");
+  alarms->add_option("--journal", history_opts.journal_file, "Alarm journal (SQLite) to list")->type_name("FILE");
+  alarms->add_flag("--json", history_opts.json, "With --journal: JSON instead of a table");
+#ifdef PTSURG_WITH_DDS
+  ptsurg::services::console::ConsoleOptions console_opts;
+  ptsurg::services::console::add_console_options(*alarms, console_opts);
+#endif
+
   // CLI11 reports an unknown subcommand as "A subcommand is required": name it.
   if (argc > 1 && argv[1][0] != '-') {
     std::string names;
@@ -130,6 +145,21 @@ int main(int argc, char** argv) {
 #ifdef PTSURG_WITH_DDS
     if (run->parsed()) return ptsurg::services::launcher::run_run(run_opts, dds_opts);
 #endif
+    if (alarms->parsed()) {
+      if (!history_opts.journal_file.empty()) return ptsurg::cli::run_alarm_history(history_opts);
+#ifdef PTSURG_WITH_DDS
+      if (console_opts.live || !console_opts.action.empty()) {
+        try {
+          return ptsurg::services::console::run_console(console_opts);
+        } catch (const std::invalid_argument& e) {
+          return fail(kExitBadInput, e.what());
+        }
+      }
+      return fail(kExitBadInput, "alarms: give --journal FILE, --live, or one of ack ID, resume, pause-audio");
+#else
+      return fail(kExitBadInput, "alarms: this ptsurg was built without DDS: only --journal FILE is available");
+#endif
+    }
     return ptsurg::cli::run_compare(compare_opts);
   } catch (const ptsurg::cli::UsageError& e) {
     return fail(kExitBadInput, e.what());

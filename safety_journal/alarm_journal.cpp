@@ -300,7 +300,7 @@ std::vector<JournalRow> AlarmJournal::history() {
   try {
     Statement q(db_,
                 "SELECT seq, wall_time, t_s, event, from_state, to_state, alarm_id, code_name, channel, "
-                "priority, kind, message, operator, count FROM alarm_transitions ORDER BY seq");
+                "priority, kind, message, operator, count, onset_s FROM alarm_transitions ORDER BY seq");
     while (q.step()) {
       JournalRow r;
       r.seq = q.integer(0);
@@ -318,6 +318,7 @@ std::vector<JournalRow> AlarmJournal::history() {
       r.message = q.text(11);
       r.operator_id = q.text(12);
       r.count = static_cast<std::uint32_t>(q.integer(13));
+      r.onset_s = q.real(14);
       out.push_back(std::move(r));
     }
     Statement c(db_, "SELECT seq, wall_time, t_s, action, alarm_id, reason, operator FROM safety_commands ORDER BY seq");

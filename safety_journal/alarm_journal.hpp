@@ -45,6 +45,7 @@ struct JournalRow {
   core::safety::AlarmId alarm_id = 0;
   std::string code_name, channel, priority, kind, message, operator_id;
   std::uint32_t count = 0;
+  double onset_s = 0.0;  ///< alarm transitions: the estimated onset of the episode (NaN if none)
 };
 
 class AlarmJournal {

@@ -1,7 +1,7 @@
 # ptsurg::launcher — `ptsurg run`: the four services as processes, recorded over DDS.
 add_library(ptsurg_launcher STATIC launcher.cpp recorder.cpp child_process.cpp shm_cleanup.cpp)
 add_library(ptsurg::launcher ALIAS ptsurg_launcher)
-target_link_libraries(ptsurg_launcher PUBLIC ptsurg::services_common PRIVATE ptsurg_warnings)
+target_link_libraries(ptsurg_launcher PUBLIC ptsurg::services_common PRIVATE ptsurg::journal ptsurg_warnings)
 target_compile_definitions(ptsurg_launcher PRIVATE PTSURG_SERVICE_BIN_DIR="${PTSURG_SERVICE_BIN_DIR}")
 # The launcher starts the service executables: build them with it.
 add_dependencies(ptsurg_launcher ptsurg-plant ptsurg-estimator ptsurg-controller ptsurg-supervisor)

@@ -6,6 +6,7 @@
 #include "services/launcher/child_process.hpp"
 #include "services/launcher/recorder.hpp"
 #include "services/launcher/shm_cleanup.hpp"
+#include "safety_journal/alarm_journal.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -226,57 +227,30 @@ core::sim::Trace build_trace(const Recorder& rec, ClockMode clock, std::size_t s
   return trace;
 }
 
-/// The alarms core::sim::simulate raises, from the recorded samples: the same
-/// core::safety::Supervisor, fed as in core/sim/simulator.cpp step 6 (ξ̂, f̂_a, e_y
-/// of StateEstimate k; r, u, saturation of ActuatorCommand k; h, τ of GroundTruth k).
-/// They give metrics.json its alarms and each fault's detection latency. (The
-/// supervisor service publishing Alarm samples is the supervisor issue's part.)
-std::vector<core::sim::AlarmRecord> replay_safety(const core::sim::Scenario& s, const Recorder& rec,
-                                                  std::size_t steps) {
+/// The alarms the supervisor service raised in this run, from its journal: rows
+/// after `after_seq` (a journal kept across runs holds earlier ones), raises only.
+/// They give metrics.json its alarms and each fault's detection latency.
+std::vector<core::sim::AlarmRecord> journal_alarms(const fs::path& journal_file, std::int64_t after_seq) {
   std::vector<core::sim::AlarmRecord> alarms;
-  if (s.controller != core::controller::ControllerKind::kPtftc || !s.safety.enabled) return alarms;
-  core::safety::Supervisor supervisor(s.safety, core::sim::supervisor_setup(s));
-  const std::vector<double> events = s.reference.event_times();
-  std::size_t next_event = 0;
-  const double dt = s.sim.dt_s;
-  const auto& E = rec.estimates();
-  const auto& C = rec.commands();
-  const auto& G = rec.truths();
-  const idl::StateEstimate* e = nullptr;
-  const idl::ActuatorCommand* c = nullptr;
-  const idl::GroundTruth* g = nullptr;
-  for (std::size_t k = 0; k < steps; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    bool reference_step = false;
-    while (next_event < events.size() && events[next_event] <= t + 0.5 * dt) {
-      ++next_event;
-      reference_step = true;
-    }
-    if (E.present[k]) e = &E.samples[k];
-    if (C.present[k]) c = &C.samples[k];
-    if (G.present[k]) g = &G.samples[k];
-    if (e == nullptr || c == nullptr || g == nullptr) continue;
-    core::safety::SupervisorInput si;
-    si.has_estimate = true;
-    si.xi_hat = to_vec(e->xi_hat());
-    si.fs_hat = to_vec(e->fs_hat_rad());
-    si.fa_hat = to_vec(e->fa_hat_nm());
-    si.e_y = to_vec(e->e_y_rad());
-    si.has_reference = true;
-    si.r_rad = to_vec(c->r_rad());
-    si.has_command = true;
-    si.u_nm = to_vec(c->u_nm());
-    si.saturated = c->saturated();
-    si.reference_step = reference_step;
-    si.timebase_restart = k == 0;
-    const core::safety::TopicHealth health[] = {
-        {to_vec(g->h_s()).maxCoeff(), 0, 0}, {to_vec(g->tau_s()).maxCoeff(), 0, 0}, {}};
-    si.topics = health;
-    for (const auto& tr : supervisor.step(si, t)) {
-      if (tr.what == core::safety::TransitionKind::kRaised) alarms.push_back(core::sim::alarm_record(tr));
-    }
+  std::error_code ec;
+  if (!fs::is_regular_file(journal_file, ec)) return alarms;
+  journal::AlarmJournal j(journal_file.string());
+  for (const auto& r : j.history()) {
+    if (r.table != "alarm_transitions" || r.seq <= after_seq || r.event != "raised") continue;
+    alarms.push_back({r.t_s, r.onset_s, r.alarm_id, r.code_name, r.channel, r.priority, r.kind, r.message});
   }
   return alarms;
+}
+
+/// The last sequence number of an existing journal (0: none).
+std::int64_t journal_last_seq(const fs::path& journal_file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(journal_file, ec)) return 0;
+  journal::AlarmJournal j(journal_file.string());
+  std::int64_t last = 0;
+  for (const auto& r : j.history())
+    if (r.table == "alarm_transitions") last = std::max(last, r.seq);
+  return last;
 }
 
 std::string num(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "null"; }
@@ -321,6 +295,8 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
   }
 
   std::vector<ChildProcess> children;
+  const fs::path journal_file = o.journal_file.empty() ? o.log_dir / "alarms.sqlite" : o.journal_file;
+  const std::int64_t journal_seq0 = journal_last_seq(journal_file);
   children.reserve(o.services.size());
   std::unique_ptr<Recorder> recorder = std::make_unique<Recorder>(o.transport, steps, log);
   RunGuard guard{children, recorder, std::chrono::milliseconds(static_cast<long>(1e3 * o.grace_s)),
@@ -361,6 +337,8 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
     if (name == "supervisor") {
       argv.push_back("--report");
       argv.push_back((o.log_dir / "supervisor.json").string());
+      argv.push_back("--journal");
+      argv.push_back(journal_file.string());
     }
     children.emplace_back(name, argv, o.log_dir / (name + ".log"));
     say(fmt::format("started {} (pid {})", name, children.back().pid()));
@@ -497,7 +475,7 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
     result.commands_rejected = std::max<std::size_t>(result.commands_rejected, G.samples[k].commands_rejected());
   }
   if (o.clock == ClockMode::kRealtime) result.realtime = realtime_stats(G);
-  result.metrics = core::sim::compute_metrics(scenario, result.trace, replay_safety(scenario, *recorder, steps));
+  result.metrics = core::sim::compute_metrics(scenario, result.trace, journal_alarms(journal_file, journal_seq0));
   result.metrics.wall_s = result.wall_s;
   result.metrics.us_per_step = steps > 0 ? 1e6 * result.wall_s / static_cast<double>(steps) : 0.0;
   if (result.metrics.controller.empty()) result.metrics.controller = core::controller::to_string(scenario.controller);

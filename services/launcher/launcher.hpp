@@ -13,7 +13,9 @@
 //      stalled loop fails it after step_timeout_s naming the stage that stalled
 //   5. stop the services (SIGTERM, then SIGKILL after grace_s), remove the
 //      shared-memory files killed processes left
-//   6. rebuild the simulator's trace (core::sim::trace_columns) and metrics
+//   6. rebuild the simulator's trace (core::sim::trace_columns) and metrics; the
+//      alarms (and each fault's detection latency) are the supervisor service's,
+//      read back from its journal
 //
 // Lockstep reproduces core::sim::simulate of the same scenario (doubles go over
 // the wire unchanged). Realtime adds the plant's timing figures (RealtimeStats).
@@ -54,6 +56,7 @@ struct LaunchOptions {
   TransportOptions transport{};           ///< domain, QoS file, participant profile
   std::filesystem::path service_dir;      ///< empty: find_service_dir()
   std::filesystem::path log_dir;          ///< must exist; service logs and supervisor.json
+  std::filesystem::path journal_file;     ///< the supervisor's alarm journal; empty: log_dir/alarms.sqlite
   std::vector<std::string> services = service_names();  ///< which to start (tests leave one out)
   double startup_timeout_s = 20.0;
   double step_timeout_s = 10.0;

@@ -2,25 +2,70 @@
 
 #include "services/common/clock.hpp"
 #include "services/common/sample_checks.hpp"
+#include "core/sim/simulator.hpp"
+#include "services/supervisor/alarm_sample.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <cmath>
 
 #include <fstream>
+#include <limits>
 
 namespace ptsurg::services {
+
+namespace cs = core::safety;
+
+namespace {
+
+/// The alarms whose raise commands a safe hold (docs/safety.md).
+bool calls_for_hold(const cs::Alarm& a) {
+  if (a.code == cs::ConditionCode::kDelayBoundRepeated) return true;
+  return a.code == cs::ConditionCode::kServiceLost &&
+         (a.channel.view() == "controller" || a.channel.view() == "estimator");
+}
+
+journal::SafetyAction to_journal(idl::SafetyAction a) {
+  switch (a) {
+    case idl::SAFETY_ACTION_RESUME: return journal::SafetyAction::kResume;
+    case idl::SAFETY_ACTION_STOP: return journal::SafetyAction::kStop;
+    default: return journal::SafetyAction::kHold;
+  }
+}
+
+constexpr std::int64_t kStepWaitNs = 50'000'000;  ///< longest wait for the rest of a step's samples
+constexpr std::int64_t kTickNs = 10'000'000;      ///< liveness check period without samples
+constexpr std::size_t kMaxPending = 20'000;       ///< steps buffered (20 s at 1 kHz)
+
+}  // namespace
 
 void SupervisorService::add_options(CLI::App& app) {
   app.add_option("--report", report_file_, "Write the per-topic counters as JSON to FILE at the end")
       ->type_name("FILE");
-  app.add_option("--heartbeat-timeout-s", heartbeat_timeout_s_,
-                 "A service whose heartbeat is older than this is reported lost")
-      ->check(CLI::Range(0.05, 3600.0));
+  app.add_option("--journal", journal_file_,
+                 "The alarm journal (SQLite, WAL); reloaded on start (default: ptsurg-alarms.sqlite)")
+      ->type_name("FILE");
 }
 
-void SupervisorService::configure() { timing_ = loop_timing(scenario(), options().qos_margin_s); }
+void SupervisorService::configure() {
+  const auto& s = scenario();
+  timing_ = loop_timing(s, options().qos_margin_s);
+  heartbeat_timeout_s_ = s.safety.services.heartbeat_timeout_s;
+  cs::SupervisorSetup setup = core::sim::supervisor_setup(s);
+  monitored_ = {"plant", "estimator", "controller"};
+  setup.services = monitored_;
+  safety_ = std::make_unique<journal::JournaledSupervisor>(s.safety, setup, journal_file_, 0.0);
+  if (safety_->journal_ok())
+    log().info("alarm journal {}: {} alarm(s) reloaded", journal_file_, safety_->restored().size());
+  else
+    log().error("alarm journal {}: {}; alarms are kept in memory only", journal_file_, safety_->journal_error());
+  events_ = s.reference.event_times();
+}
 
 template <class T>
-void SupervisorService::watch(const TopicTiming* timing, std::function<std::string(const T&)> check) {
+const TopicCounters* SupervisorService::watch(const TopicTiming* timing, std::function<std::string(const T&)> check,
+                                              std::function<void(const T&)> handle) {
   auto w = std::make_unique<Watch>();
   w->topic = TopicTraits<T>::name;
   const bool stepped = TopicTraits<T>::kind == EndpointKind::kLoop;
@@ -43,11 +88,14 @@ void SupervisorService::watch(const TopicTiming* timing, std::function<std::stri
         }
         return r;
       },
-      nullptr);
+      [handle](const T& sample, const dds::SampleInfo&) {
+        if (handle) handle(sample);
+      });
   w->counters = &listener->counters();
   w->reader = participant().reader<T>(listener.get(), timing, timing_policy());
   w->listener = std::move(listener);
   watches_.push_back(std::move(w));
+  return watches_.back()->counters;
 }
 
 void SupervisorService::activate() {
@@ -56,15 +104,50 @@ void SupervisorService::activate() {
   const core::Vec2 u_max = s.channels.u_max_nm;
   for (const auto& t : timing_)
     log().info("QoS {} ({})", describe(t), timing_policy().deadline ? "applied" : "lockstep: logged, not applied");
-  watch<idl::JointMeasurement>(&timing_[0], [dt](const idl::JointMeasurement& m) { return check_measurement(m, dt); });
-  watch<idl::StateEstimate>(&timing_[1], [dt](const idl::StateEstimate& e) { return check_estimate(e, dt); });
-  watch<idl::ActuatorCommand>(&timing_[2],
-                              [dt, u_max](const idl::ActuatorCommand& c) { return check_command(c, dt, u_max); });
-  watch<idl::GroundTruth>(&timing_[3], [dt](const idl::GroundTruth& g) { return check_stamp(g.stamp(), dt); });
+  alarm_writer_ = participant().writer<idl::Alarm>();
+  safety_writer_ = participant().writer<idl::SafetyCommand>();
+
+  auto into_step = [this](std::uint64_t k, auto&& store) {
+    {
+      std::lock_guard<std::mutex> lock(inbox_mutex_);
+      if (last_k_ && k <= *last_k_) {
+        ++steps_late_;
+        return;
+      }
+      StepSamples& step = pending_[k];
+      if (step.first_ns == 0) step.first_ns = monotonic_ns();
+      store(step);
+      while (pending_.size() > kMaxPending) pending_.erase(pending_.begin());
+    }
+    inbox_cv_.notify_one();
+  };
+  measurement_counters_ = watch<idl::JointMeasurement>(
+      &timing_[0], [dt](const idl::JointMeasurement& m) { return check_measurement(m, dt); },
+      [this](const idl::JointMeasurement& m) { plant_mode_ = static_cast<int>(m.mode()); });
+  estimate_counters_ = watch<idl::StateEstimate>(
+      &timing_[1], [dt](const idl::StateEstimate& e) { return check_estimate(e, dt); },
+      [into_step](const idl::StateEstimate& e) {
+        into_step(e.stamp().k(), [&e](StepSamples& st) { st.estimate = e; });
+      });
+  command_counters_ = watch<idl::ActuatorCommand>(
+      &timing_[2], [dt, u_max](const idl::ActuatorCommand& c) { return check_command(c, dt, u_max); },
+      [into_step](const idl::ActuatorCommand& c) {
+        into_step(c.stamp().k(), [&c](StepSamples& st) { st.command = c; });
+      });
+  watch<idl::GroundTruth>(&timing_[3], [dt](const idl::GroundTruth& g) { return check_stamp(g.stamp(), dt); },
+                          [into_step](const idl::GroundTruth& g) {
+                            into_step(g.stamp().k(), [&g](StepSamples& st) { st.truth = g; });
+                          });
   watch<idl::ReferenceCommand>(nullptr, [dt](const idl::ReferenceCommand& r) { return check_reference(r, dt); });
   watch<idl::FaultCommand>(nullptr, nullptr);
-  watch<idl::Alarm>(nullptr, nullptr);
-  watch<idl::AlarmAck>(nullptr, nullptr);
+  watch<idl::AlarmAck>(nullptr, [](const idl::AlarmAck& r) { return check_request(r); },
+                       [this](const idl::AlarmAck& r) {
+                         {
+                           std::lock_guard<std::mutex> lock(inbox_mutex_);
+                           requests_.push_back(r);
+                         }
+                         inbox_cv_.notify_one();
+                       });
   watch<idl::SafetyCommand>(nullptr, nullptr);
   watch<idl::Heartbeat>(nullptr, [this](const idl::Heartbeat& hb) {
     std::lock_guard<std::mutex> lock(seen_mutex_);
@@ -84,6 +167,10 @@ void SupervisorService::activate() {
       snapshot_at_finish();
     return std::string();
   });
+
+  // Alarms that were open when the last supervisor stopped: published again.
+  const auto restored = safety_->restored();
+  publish(std::vector<cs::AlarmTransition>(restored.begin(), restored.end()));
 }
 
 std::vector<std::string> SupervisorService::unmatched() const {
@@ -107,14 +194,227 @@ void SupervisorService::check_heartbeats(std::int64_t now_ns) {
   }
 }
 
+std::vector<double> SupervisorService::heartbeat_times(double t_s, std::int64_t now_ns) {
+  // The supervisor's clock is the loop's (t_k); a silence is wall time. A heartbeat
+  // `silence` seconds ago is at t_s − silence in the supervisor's frame.
+  std::vector<double> times(monitored_.size(), std::numeric_limits<double>::quiet_NaN());
+  std::lock_guard<std::mutex> lock(seen_mutex_);
+  for (std::size_t i = 0; i < monitored_.size(); ++i) {
+    const auto it = seen_.find(monitored_[i]);
+    if (it == seen_.end()) continue;
+    const ServiceSeen& seen = it->second;
+    const bool done = seen.state == idl::SERVICE_STATE_FINISHED || seen.state == idl::SERVICE_STATE_STOPPED;
+    times[i] = done ? t_s : t_s - static_cast<double>(now_ns - seen.last_beat_ns) * 1e-9;
+  }
+  return times;
+}
+
+void SupervisorService::process_ready_steps(std::int64_t now_ns) {
+  std::vector<std::pair<std::uint64_t, StepSamples>> ready;
+  {
+    std::lock_guard<std::mutex> lock(inbox_mutex_);
+    const bool truth_published = watches_.size() > 3 && watches_[3]->counters->matched.load() > 0;
+    while (!pending_.empty()) {
+      auto it = pending_.begin();
+      const StepSamples& st = it->second;
+      const bool complete = st.estimate && st.command && (st.truth || !truth_published);
+      const bool overtaken = pending_.rbegin()->first >= it->first + 3;
+      if (!complete && !overtaken && now_ns - st.first_ns < kStepWaitNs && !plant_done_.load()) break;
+      last_k_ = it->first;
+      ready.emplace_back(it->first, std::move(it->second));
+      pending_.erase(it);
+    }
+  }
+  for (const auto& [k, st] : ready) process_step(k, st, now_ns);
+}
+
+void SupervisorService::process_step(std::uint64_t k, const StepSamples& st, std::int64_t now_ns) {
+  const double dt = scenario().sim.dt_s;
+  const double t = static_cast<double>(k) * dt;
+  cs::SupervisorInput in;
+  if (st.estimate) {
+    const idl::StateEstimate& e = *st.estimate;
+    in.has_estimate = true;
+    in.xi_hat = to_vec(e.xi_hat());
+    in.fs_hat = to_vec(e.fs_hat_rad());
+    in.fa_hat = to_vec(e.fa_hat_nm());
+    in.e_y = to_vec(e.e_y_rad());
+  }
+  bool operator_step = false;
+  if (st.command) {
+    const idl::ActuatorCommand& c = *st.command;
+    in.has_reference = true;
+    in.r_rad = to_vec(c.r_rad());
+    in.has_command = true;
+    in.u_nm = to_vec(c.u_nm());
+    in.saturated = c.saturated();
+    // A setpoint changed by an operator (ReferenceCommand) is a step too; a smooth
+    // reference moves far less than 1 mrad per period.
+    operator_step = last_r_ && (in.r_rad - *last_r_).cwiseAbs().maxCoeff() > 1e-3;
+    last_r_ = in.r_rad;
+  }
+  while (next_event_ < events_.size() && events_[next_event_] <= t + 0.5 * dt) {
+    ++next_event_;
+    in.reference_step = true;
+  }
+  in.reference_step = in.reference_step || operator_step;
+  in.timebase_restart = k == 0;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const cs::TopicHealth health[] = {
+      {st.truth ? to_vec(st.truth->h_s()).maxCoeff() : nan, measurement_counters_->deadline_missed.load(),
+       measurement_counters_->rejected.load()},
+      {st.truth ? to_vec(st.truth->tau_s()).maxCoeff() : nan, command_counters_->deadline_missed.load(),
+       command_counters_->rejected.load()},
+      {nan, estimate_counters_->deadline_missed.load(), estimate_counters_->rejected.load()}};
+  in.topics = health;
+  const std::vector<double> beats = heartbeat_times(t, now_ns);
+  in.heartbeat_s = beats;
+  t_s_ = std::max(t_s_, t);
+  current_k_ = k;
+  const auto tr = safety_->step(in, t_s_);
+  publish(std::vector<cs::AlarmTransition>(tr.begin(), tr.end()));
+  ++steps_processed_;
+  last_step_ns_ = now_ns;
+}
+
+void SupervisorService::tick(std::int64_t now_ns) {
+  if (now_ns - last_step_ns_ < kTickNs) return;
+  last_step_ns_ = now_ns;
+  cs::SupervisorInput in;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const cs::TopicHealth health[] = {
+      {nan, measurement_counters_->deadline_missed.load(), measurement_counters_->rejected.load()},
+      {nan, command_counters_->deadline_missed.load(), command_counters_->rejected.load()},
+      {nan, estimate_counters_->deadline_missed.load(), estimate_counters_->rejected.load()}};
+  in.topics = health;
+  const std::vector<double> beats = heartbeat_times(t_s_, now_ns);
+  in.heartbeat_s = beats;
+  const auto tr = safety_->step(in, t_s_);
+  publish(std::vector<cs::AlarmTransition>(tr.begin(), tr.end()));
+}
+
+void SupervisorService::publish(std::span<const cs::AlarmTransition> transitions) {
+  for (const cs::AlarmTransition& tr : transitions) {
+    const cs::Alarm& a = tr.alarm;
+    idl::Alarm sample = to_sample(tr, current_k_);
+    services::publish(alarm_writer_, sample, log());
+    ++alarms_published_;
+    const bool loud = a.priority == cs::Priority::kHigh && tr.what == cs::TransitionKind::kRaised;
+    log().log(loud ? spdlog::level::err : spdlog::level::info, "alarm {:08x} {} {} [{} priority, {}]: {}", a.id,
+              cs::to_string(tr.what), cs::to_string(a.code), cs::to_string(a.priority), cs::to_string(a.state),
+              a.message.view());
+    if (tr.what == cs::TransitionKind::kRaised || tr.what == cs::TransitionKind::kRestored)
+      raised_json_.push_back(fmt::format(
+          "{{\"t_s\": {}, \"event\": \"{}\", \"id\": \"{:08x}\", \"code\": \"{}\", \"channel\": \"{}\", "
+          "\"priority\": \"{}\", \"onset_s\": {}}}",
+          tr.t_s, cs::to_string(tr.what), a.id, cs::to_string(a.code), a.channel.view(), cs::to_string(a.priority),
+          std::isfinite(a.onset_s) ? fmt::format("{}", a.onset_s) : "null"));
+    if (tr.what == cs::TransitionKind::kRaised && calls_for_hold(a) && !hold_sent_) {
+      hold_sent_ = true;
+      command_plant(idl::SAFETY_ACTION_HOLD, a.id, std::string(a.message.view()), "");
+    }
+  }
+}
+
+void SupervisorService::command_plant(idl::SafetyAction action, cs::AlarmId cause, const std::string& reason,
+                                      const std::string& operator_id) {
+  std::vector<cs::AlarmTransition> journal_failure;
+  if (action != idl::SAFETY_ACTION_NONE) {
+    const auto tr = safety_->command(to_journal(action), cause, t_s_, reason, operator_id);
+    journal_failure.assign(tr.begin(), tr.end());
+  }
+  idl::SafetyCommand sc;
+  sc.stamp().k(current_k_);
+  sc.stamp().t_s(t_s_);
+  sc.stamp().wall_ns(monotonic_ns());
+  sc.action(action);
+  sc.alarm_id(cause);
+  sc.operator_id(operator_id.substr(0, 64));
+  sc.reason(reason.substr(0, 256));
+  services::publish(safety_writer_, sc, log());
+  if (action == idl::SAFETY_ACTION_HOLD) ++holds_sent_;
+  if (action == idl::SAFETY_ACTION_RESUME) ++resumes_sent_;
+  log().warn("safety command {} (alarm {:08x}{}): {}",
+             action == idl::SAFETY_ACTION_HOLD     ? "HOLD"
+             : action == idl::SAFETY_ACTION_RESUME ? "RESUME"
+             : action == idl::SAFETY_ACTION_STOP   ? "STOP"
+                                                   : "NONE",
+             cause, operator_id.empty() ? "" : ", by " + operator_id, reason);
+  publish(journal_failure);
+}
+
+std::vector<const cs::Alarm*> SupervisorService::hold_alarms() const {
+  std::vector<const cs::Alarm*> out;
+  for (const cs::Alarm& a : safety_->supervisor().model().alarms())
+    if (a.open() && calls_for_hold(a)) out.push_back(&a);
+  return out;
+}
+
+void SupervisorService::handle_request(const idl::AlarmAck& r) {
+  const std::string who = r.operator_id().to_string();
+  switch (r.request()) {
+    case idl::OPERATOR_REQUEST_ACKNOWLEDGE: {
+      const auto tr = safety_->acknowledge(r.alarm_id(), t_s_, who);
+      if (tr.empty()) log().warn("{}: acknowledge {:08x}: no open alarm with this id", who, r.alarm_id());
+      publish(std::vector<cs::AlarmTransition>(tr.begin(), tr.end()));
+      break;
+    }
+    case idl::OPERATOR_REQUEST_PAUSE_AUDIO: {
+      const auto tr = safety_->pause_audio(t_s_, who);
+      publish(std::vector<cs::AlarmTransition>(tr.begin(), tr.end()));
+      break;
+    }
+    case idl::OPERATOR_REQUEST_RESUME: {
+      std::string blockers;
+      for (const cs::Alarm* a : hold_alarms()) {
+        const bool unacknowledged = a->state == cs::AlarmState::kActive || a->state == cs::AlarmState::kLatched;
+        if (!unacknowledged && !a->condition_present) continue;
+        blockers += fmt::format("{}{} on {} is {}", blockers.empty() ? "" : "; ", cs::to_string(a->code),
+                                a->channel.view(), unacknowledged ? "not acknowledged" : "still present");
+      }
+      if (!blockers.empty()) {
+        ++requests_refused_;
+        command_plant(idl::SAFETY_ACTION_NONE, 0, "RESUME refused: " + blockers, who);
+      } else if (!hold_sent_ && plant_mode_.load() == idl::PLANT_MODE_RUN) {
+        ++requests_refused_;
+        command_plant(idl::SAFETY_ACTION_NONE, 0, "RESUME refused: the plant is not held", who);
+      } else {
+        hold_sent_ = false;
+        command_plant(idl::SAFETY_ACTION_RESUME, 0, "resumed by the operator", who);
+      }
+      break;
+    }
+  }
+}
+
 void SupervisorService::run() {
   set_state(idl::SERVICE_STATE_RUNNING);
+  last_step_ns_ = monotonic_ns();
+  auto drain_requests = [this] {
+    std::deque<idl::AlarmAck> requests;
+    {
+      std::lock_guard<std::mutex> lock(inbox_mutex_);
+      requests.swap(requests_);
+    }
+    for (const auto& r : requests) handle_request(r);
+  };
   while (!stop_requested() && !plant_done_.load()) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    check_heartbeats(monotonic_ns());
+    {
+      std::unique_lock<std::mutex> lock(inbox_mutex_);
+      inbox_cv_.wait_for(lock, std::chrono::milliseconds(5));
+    }
+    const std::int64_t now = monotonic_ns();
+    process_ready_steps(now);
+    drain_requests();
+    tick(now);
+    check_heartbeats(now);
   }
-  // Let the last samples of the other topics arrive.
-  for (int i = 0; i < 10 && !stop_requested(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  // Let the last samples of the other topics arrive, and process them.
+  for (int i = 0; i < 10 && !stop_requested(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    process_ready_steps(monotonic_ns());
+    drain_requests();
+  }
 }
 
 void SupervisorService::snapshot_at_finish() {
@@ -150,8 +450,14 @@ std::string SupervisorService::report_json() const {
       first = false;
     }
   }
-  out += fmt::format("\n  }},\n  \"heartbeat_timeouts\": {},\n  \"timing_qos_applied\": {}\n}}\n",
-                     heartbeat_timeouts_, timing_policy().deadline ? "true" : "false");
+  out += fmt::format(
+      "\n  }},\n  \"heartbeat_timeouts\": {},\n  \"timing_qos_applied\": {},\n"
+      "  \"safety\": {{\"steps_processed\": {}, \"steps_late\": {}, \"alarm_samples\": {}, \"holds_sent\": {}, "
+      "\"resumes_sent\": {}, \"requests_refused\": {}, \"journal\": \"{}\", \"journal_ok\": {}}},\n"
+      "  \"alarms\": [{}]\n}}\n",
+      heartbeat_timeouts_, timing_policy().deadline ? "true" : "false", steps_processed_, steps_late_,
+      alarms_published_, holds_sent_, resumes_sent_, requests_refused_, journal_file_,
+      safety_->journal_ok() ? "true" : "false", fmt::join(raised_json_, ",\n    "));
   return out;
 }
 

@@ -1,23 +1,46 @@
 #pragma once
-// The supervisor service (this issue's part): it subscribes to every topic and
-// counts, per topic, the samples, the samples its checks reject, DDS-reported
-// lost samples, gaps in the step index k, requested-deadline misses (deadlines
-// from the delay model, applied under the realtime clock) and liveliness
-// changes. It also keeps its own heartbeat timeouts, since DDS deadline and
-// liveliness do not see a writer that never published. Alarms (Alarm,
-// SafetyCommand) come with the supervisor issue.
+// The supervisor service: the safety supervisor of core/safety, journaled
+// (safety_journal/), on the bus. What the surgeon's console shows comes from here.
 //
+// Per loop step k it feeds journal::JournaledSupervisor the samples of that step,
+// exactly as core/sim/simulator.cpp does in one process: StateEstimate k (ξ̂, ξ̂_fs,
+// f̂_a, e_y), ActuatorCommand k (r, u, saturation), the delays of GroundTruth k (the
+// samples' age; simulation) and the per-topic deadline-miss and invalid-sample
+// counters. A step is processed when its estimate and command are both in, or
+// 50 ms (wall) after its first sample, or once three later steps have arrived.
+// Its time is the loop's, t_k = k·dt, so alarms carry the times `ptsurg sim`
+// gives them. Between steps (a stalled lockstep loop, a dead plant) it steps
+// every 10 ms at the last t_k with no samples, so that liveness keeps being
+// watched: the silence of each service's heartbeat is measured in wall time.
+//
+// Every alarm transition is journaled, then published on ptsurg/alarm (keyed by id,
+// transient-local: a late console sees every alarm's state). On a high-priority
+// loss of the controller or the estimator, or on repeated delay-bound violations,
+// it journals and sends SafetyCommand HOLD (once per hold). Operator requests come
+// on ptsurg/alarm_ack: ACKNOWLEDGE an alarm, PAUSE_AUDIO, RESUME. RESUME is sent
+// to the plant only when every alarm that calls for a hold is acknowledged and its
+// condition is gone; otherwise a SafetyCommand NONE says why it was refused.
+//
+// On start it reloads the journal's open alarms (latched: core/safety/alarm_model.hpp)
+// and publishes them again. A journal that cannot be opened or written raises the
+// journal-failure alarm; the supervisor runs on in memory.
+//
+// It also counts, per topic, the samples, rejected samples, DDS-reported lost
+// samples, step gaps, deadline misses and liveliness changes (--report FILE: JSON).
 // Ends when the plant reports FINISHED / STOPPED / FAULT, or on SIGINT/SIGTERM.
-// --report FILE writes the counters as JSON.
 //
 // Inputs:  every ptsurg topic
-// Outputs: ptsurg/heartbeat; the report file
+// Outputs: ptsurg/alarm, ptsurg/safety_command, ptsurg/heartbeat; the journal; the report
 
+#include "safety_journal/journaled_supervisor.hpp"
 #include "services/common/service.hpp"
 #include "services/common/topic_listener.hpp"
 
+#include <condition_variable>
+#include <deque>
 #include <map>
 #include <memory>
+#include <optional>
 
 namespace ptsurg::services {
 
@@ -55,22 +78,70 @@ class SupervisorService : public Service {
     std::uint64_t last_k = 0;
     bool stale_reported = false;
   };
+  /// The samples of one loop step, as they arrive.
+  struct StepSamples {
+    std::optional<idl::StateEstimate> estimate;
+    std::optional<idl::ActuatorCommand> command;
+    std::optional<idl::GroundTruth> truth;
+    std::int64_t first_ns = 0;
+  };
 
   template <class T>
-  void watch(const TopicTiming* timing, std::function<std::string(const T&)> check);
+  const TopicCounters* watch(const TopicTiming* timing, std::function<std::string(const T&)> check,
+                             std::function<void(const T&)> handle = nullptr);
   std::string report_json() const;
   static std::uint64_t deadline_missed(const Watch& w);
   void snapshot_at_finish();
   void check_heartbeats(std::int64_t now_ns);
 
+  // ---- the safety supervisor (run thread) ----
+  void process_ready_steps(std::int64_t now_ns);
+  void process_step(std::uint64_t k, const StepSamples& s, std::int64_t now_ns);
+  void tick(std::int64_t now_ns);
+  void handle_request(const idl::AlarmAck& request);
+  void publish(std::span<const core::safety::AlarmTransition> transitions);
+  void command_plant(idl::SafetyAction action, core::safety::AlarmId cause, const std::string& reason,
+                     const std::string& operator_id);
+  /// Open alarms that call for a safe hold (docs/safety.md).
+  std::vector<const core::safety::Alarm*> hold_alarms() const;
+  std::vector<double> heartbeat_times(double t_s, std::int64_t now_ns);
+
   std::string report_file_;
-  double heartbeat_timeout_s_ = 1.0;
+  std::string journal_file_ = "ptsurg-alarms.sqlite";
   std::vector<TopicTiming> timing_;
   std::vector<std::unique_ptr<Watch>> watches_;
   mutable std::mutex seen_mutex_;
   std::map<std::string, ServiceSeen> seen_;
   std::atomic<bool> plant_done_{false};
   std::uint64_t heartbeat_timeouts_ = 0;
+  double heartbeat_timeout_s_ = 0.3;
+
+  std::unique_ptr<journal::JournaledSupervisor> safety_;
+  std::vector<std::string> monitored_;  ///< services watched by heartbeat (SupervisorSetup::services)
+  dds::DataWriter* alarm_writer_ = nullptr;
+  dds::DataWriter* safety_writer_ = nullptr;
+  const TopicCounters* measurement_counters_ = nullptr;
+  const TopicCounters* estimate_counters_ = nullptr;
+  const TopicCounters* command_counters_ = nullptr;
+
+  std::mutex inbox_mutex_;
+  std::condition_variable inbox_cv_;
+  std::map<std::uint64_t, StepSamples> pending_;  ///< by k, not yet processed
+  std::deque<idl::AlarmAck> requests_;
+  std::atomic<int> plant_mode_{idl::PLANT_MODE_RUN};
+
+  // run thread only
+  std::optional<std::uint64_t> last_k_;
+  double t_s_ = 0.0;
+  std::int64_t last_step_ns_ = 0;
+  std::vector<double> events_;  ///< the scenario's reference events
+  std::size_t next_event_ = 0;
+  std::optional<core::Vec2> last_r_;
+  bool hold_sent_ = false;
+  std::vector<std::string> raised_json_;  ///< the report's "alarms": every raise, in order
+  std::uint64_t current_k_ = 0;  ///< step of the samples being processed
+  std::uint64_t steps_processed_ = 0, steps_late_ = 0, alarms_published_ = 0;
+  std::uint64_t holds_sent_ = 0, resumes_sent_ = 0, requests_refused_ = 0;
 };
 
 }  // namespace ptsurg::services
