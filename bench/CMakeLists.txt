@@ -1,5 +1,6 @@
 # ptsurg_bench: Google Benchmark programs (every bench/*.cpp) and the
-# allocation check (`ptsurg_bench --alloc-check`). See docs/performance.md.
+# allocation check (`ptsurg_bench --alloc-check`); with DDS, bench/dds (the
+# ping-pong of the loop benchmark, bench/loop_bench.sh). See docs/performance.md.
 #
 # The counting allocator (tests/support/alloc_counter.*) replaces global operator
 # new and interposes malloc, so it is linked into the executable as object code,
@@ -13,4 +14,8 @@ if(PTSURG_BENCH_SOURCES)
   target_link_libraries(ptsurg_bench PRIVATE ptsurg::core ptsurg::config benchmark::benchmark
     ptsurg_warnings)
   target_compile_definitions(ptsurg_bench PRIVATE PTSURG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
+if(PTSURG_WITH_DDS)
+  add_subdirectory(dds)
 endif()
