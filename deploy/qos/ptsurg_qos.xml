@@ -18,7 +18,18 @@
   Endpoint profiles (chosen in code per topic, services/common/dds_participant.hpp):
     ptsurg_loop_writer / ptsurg_loop_reader      JointMeasurement, StateEstimate,
         ActuatorCommand, GroundTruth: reliable, transient-local (a reader that
-        matches late still gets the first steps), 1 s of history at 1 kHz
+        matches late still gets the first steps), 1 s of history at 1 kHz.
+        Tuned for the per-sample cost (docs/performance.md, "The DDS loop"):
+        - no piggybacked HEARTBEAT: the history is always full (depth =
+          max_samples), and Fast DDS then adds a HEARTBEAT to every DATA, which
+          every reader answers; the periodic 50 ms heartbeat drives the ACKs
+        - NACK suppression 5 ms: with 0 the writer's event thread wakes after
+          every write; a NACK within 5 ms of a send waits for the next heartbeat
+        - readers request no liveliness lease: a finite one re-arms the
+          liveliness timer (two wake-ups of the event thread) on every sample
+          received. Writers still offer AUTOMATIC liveliness; a lost service is
+          detected by the heartbeat topic and the supervisor's timeouts
+          (design.md "The loop"), not by DDS liveliness
     ptsurg_state_writer / ptsurg_state_reader    Heartbeat (keyed by service):
         reliable, transient-local, last sample per instance
     ptsurg_event_writer / ptsurg_event_reader    ReferenceCommand, FaultCommand,
@@ -138,10 +149,14 @@
           <announcement_period><sec>0</sec><nanosec>500000000</nanosec></announcement_period>
         </liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <!-- data sharing measured slower than the SHM transport here (more CPU and
+             context switches per step, docs/performance.md) -->
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
       </qos>
       <times>
         <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+        <nackSupressionDuration><sec>0</sec><nanosec>5000000</nanosec></nackSupressionDuration>
       </times>
     </data_writer>
 
@@ -161,10 +176,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration><sec>2</sec></lease_duration>
-        </liveliness>
+        <!-- no <liveliness>: an infinite requested lease (see the header) -->
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>
