@@ -71,10 +71,10 @@ observer:                 # prescribed-time descriptor observer, eqs. (31)-(47)
     rho_max: 1000.0       # chosen: clip of rho_o (design.md)
     after_window: release # chosen: rho_o back to k_o after T_p (docs/control-design.md)
   y_gain: 0.05             # chosen: Y of J = [0; Y]
-  l_theta: 60.0           # chosen: L of A_L = H^-1(A - L S), condition (54) checked at start
+  l_theta: 2000.0         # chosen: L of A_L = H^-1(A - L S), condition (54) checked at start; with l_fa = 3000 damps the error mode at the 59 rad/s bending mode (docs/control-design.md §1.2)
   l_omega: 1200.0         # chosen
-  l_fs: 60.0              # chosen
-  l_fa: 1000.0             # chosen: actuator-fault channel (docs/control-design.md)
+  l_fs: 20.0              # chosen: a slow residual goes 20:1 (not 60:1) to xi_fs vs the state (docs/control-design.md §1.2)
+  l_fa: 3000.0            # chosen: actuator-fault channel, bandwidth ≈ 25 rad/s (docs/control-design.md §1.2)
   pi_theta: 1.0         # chosen: Pi of Table 2 is too weak for T_p = 0.2 s (docs/parameters.md)
   pi_omega: 100.0         # chosen: Pi of Table 2 is too weak for T_p = 0.2 s (docs/parameters.md)
   pi_fs: 0.0              # chosen
@@ -141,6 +141,16 @@ controller:
     delta_min: 1.0e-6     # chosen: guard of (78) at |Delta| -> 0
     nominal_feedforward: true  # chosen: M(θ̂)(v + r̈) + C θ̂̇ + K(r) + D θ̂̇
     compensate_actuator_fault: true  # chosen: subtract the observer's f_a estimate from u
+    fa_predictor:         # f_a_hat predicted over the input delay (docs/control-design.md §2, choice 7)
+      enabled: true       # chosen: eq. (88)'s delay lags the cancellation of eq. (87)'s 3 rad/s part by up to 1 rad
+      horizon_s: 0.2      # derived: midpoint of eq. (88)'s range [0.05, 0.35] s; tau(t) itself is not known to the controller
+      omega0_rad_s: 2.0   # chosen: FLL start; within 1 % of a 3 rad/s harmonic about 5 s after its onset (docs/parameters.md)
+      omega_min_rad_s: 0.5    # chosen: slower than any fault the 50 s run can show a period of
+      omega_max_rad_s: 20.0   # chosen: well below the first bending mode (59 rad/s), which must not be predicted
+      sogi_gain: 1.4          # chosen: k ≈ sqrt(2), the usual SOGI damping
+      fll_gain: 2.0           # chosen: normalised FLL gain; 5 did not settle (docs/parameters.md)
+      derivative_cutoff_rad_s: 10.0  # chosen: the correction passes the 59 rad/s mode with gain 0.12 (0.50 with 50 rad/s; docs/control-design.md §2, choice 7)
+      amplitude_floor_nm_s: 0.05     # chosen: FLL adapts slower below ≈ 0.05 N·m/s of oscillating f_a_hat rate
   smc:                    # baseline: boundary-layer sliding mode (stands in for [38])
     lambda: 40.0          # chosen: best fault-free step (docs/control-design.md)
     eta: 200.0            # chosen: idem
@@ -178,9 +188,9 @@ safety:
     motion_margin: 1.0           # chosen: the -h*theta_dot estimate of the delay component may be off by 100 %
     motion_window_s: 0.1         # derived: ≈ period of the first bending mode (2 pi / 59 rad/s)
   actuator_fault:                # from the observer's f_a channel f_a_hat, per joint (docs/safety.md)
-    threshold_nm: 0.03           # chosen: 1.5x the peak of f_a_hat after the 10 s reference step (0.021 N·m); l_fa = 1000 (docs/safety.md)
+    threshold_nm: 0.03           # chosen: 1.5x the peak of f_a_hat after the 10 s reference step with l_fa = 1000 (0.021 N·m); with l_fa = 3000 the persistence below separates them (docs/safety.md)
     clear_nm: 0.015              # chosen: half the threshold (hysteresis)
-    persistence_s: 0.02          # chosen
+    persistence_s: 0.1           # chosen: 1.5x the longest excursion of f_a_hat above the threshold after the 10 s reference step (0.066 s, l_fa = 3000; docs/safety.md)
     clear_persistence_s: 0.5     # chosen
   pt_deadline:                   # |e_y| and |theta_hat - r| at t0 + T_p after each event
     e_y_bound_rad: 0.02          # chosen: = metrics.pt_error_bound_rad

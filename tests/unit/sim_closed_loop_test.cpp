@@ -68,7 +68,7 @@ TEST_CASE("step: the baselines, fed the faulty measurement, do not settle under 
   }
 }
 
-TEST_CASE("fault-resilience: the actuator fault at 20 s is compensated and the loop stays bounded") {
+TEST_CASE("fault-resilience: the closed loop recovers from the actuator fault at 20 s within 0.3 s") {
   const sim::SimResult& r = run("fault-resilience.yaml", controller::ControllerKind::kPtftc);
   const auto t = r.trace.series("t_s");
   const auto e1 = r.trace.series("e_1"), e2 = r.trace.series("e_2");
@@ -83,9 +83,23 @@ TEST_CASE("fault-resilience: the actuator fault at 20 s is compensated and the l
   }
   INFO("max |θ − r| on [20.3, 35) s = " << max_err << " rad; f̂_a RMS error / f_a RMS = "
                                          << std::sqrt(sum_dfa / sum_fa));
-  // The uncompensated fault would bend each joint by up to f_a/k = 0.314/5.56 = 0.056 rad.
-  CHECK(max_err < 0.035);
-  CHECK(std::sqrt(sum_dfa / sum_fa) < 0.35);
+  // The uncompensated fault would bend each joint by up to f_a/k = 0.314/5.56 = 0.056 rad;
+  // its 3 rad/s part alone, cancelled without prediction through τ = 0.35 s, by
+  // 2 sin(3·0.35/2)·(π/30)/5.56 = 0.019 rad. Issue 2: back inside the recovery band
+  // (0.02 rad) within 0.3 s of the onset, and inside it for good until the next event.
+  const double band = load("fault-resilience.yaml", controller::ControllerKind::kPtftc).metrics.recovery_band_rad;
+  REQUIRE(band == 0.02);
+  const sim::FaultRecord* fa_rec = nullptr;
+  for (const auto& f : r.metrics.faults)
+    if (f.kind == "actuator") fa_rec = &f;
+  REQUIRE(fa_rec != nullptr);
+  REQUIRE(fa_rec->onset_s == 20.0);
+  INFO("recovery_time_s = " << fa_rec->recovery_time_s);
+  CHECK(fa_rec->recovery_time_s <= 0.3);  // NaN (never recovered) fails too
+  CHECK(max_err < band);
+  // The linearised observer gives f̂_a/f_a = 1.00 ∠ −0.14 rad at 3 rad/s (docs/control-design.md
+  // §1.2): an error of 0.14 × the 3 rad/s part (RMS 0.074 of f_a's 0.22 N·m), 4.7 % RMS; 2× margin.
+  CHECK(std::sqrt(sum_dfa / sum_fa) < 0.10);
   // Both baselines, tuned for the fault-free step, lose stability under eq. (88)'s delay.
   for (auto kind : {controller::ControllerKind::kSmc, controller::ControllerKind::kPid}) {
     const sim::Metrics& m = run("fault-resilience.yaml", kind).metrics;
@@ -118,9 +132,10 @@ TEST_CASE("sinusoid: the proposed controller tracks better than the SMC baseline
 }
 
 TEST_CASE("a numerical blow-up stops the run with a diagnostic") {
-  // Y = 0.02 makes the ξ_fs leak (1/Y) too fast for the observer's step: it diverges.
+  // A Y that puts the ξ_fs leak rate (l_fs + 1)/Y at 3.5/dt, beyond RK4's real-axis
+  // stability limit of 2.785/dt, makes the observer's step diverge.
   sim::Scenario s = load("fault-resilience.yaml", controller::ControllerKind::kPtftc);
-  s.observer.y_gain = 0.02;
+  s.observer.y_gain = (s.observer.l_fs + 1.0) * s.sim.dt_s / 3.5;
   try {
     sim::simulate(s);
     FAIL("an unstable loop ran to the end");
