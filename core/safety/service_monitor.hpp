@@ -25,7 +25,7 @@
 namespace ptsurg::core::safety {
 
 struct ServiceConfig {
-  double heartbeat_timeout_s = 0.3;  ///< 3 heartbeat periods at the services' 10 Hz
+  double heartbeat_timeout_s = 0.25;  ///< alarmed within 3 heartbeat periods (10 Hz) of the last beat, 50 ms spare
   double startup_timeout_s = 5.0;    ///< a service must appear this soon after start
 
   void validate(const std::string& prefix = "safety.services") const;

@@ -204,7 +204,7 @@ safety:
     repeat_count: 3              # chosen: 3 violations ...
     repeat_window_s: 1.0         # chosen: ... within 1 s are "repeated" (HOLD, docs/safety.md)
   services:                      # the supervisor's own heartbeat watch (DDS services)
-    heartbeat_timeout_s: 0.3     # chosen: 3 heartbeat periods at 10 Hz
+    heartbeat_timeout_s: 0.25    # chosen: a lost service is alarmed within 3 heartbeat periods (10 Hz) of its last beat, with 50 ms for the check and delivery
     startup_timeout_s: 5.0       # chosen
   saturation:                    # |u| > u_max (channels.u_max_nm)
     persistence_s: 0.5           # chosen

@@ -52,7 +52,8 @@ const char* colour(idl::AlarmPriority p) {
 class Console {
  public:
   explicit Console(const ConsoleOptions& o)
-      : o_(o), log_(make_logger("console", "warn")), participant_("ptsurg_console", o.transport, log_) {
+      : o_(o), log_(make_logger("console", "warn")),
+        participant_(std::make_unique<Participant>("ptsurg_console", o.transport, log_)) {
     alarm_listener_ = std::make_unique<TopicListener<idl::Alarm>>(
         topics::kAlarm, log_, nullptr, [this](const idl::Alarm& a, const dds::SampleInfo&) {
           {
@@ -63,7 +64,7 @@ class Console {
           }
           cv_.notify_all();
         });
-    alarm_reader_ = participant_.reader<idl::Alarm>(alarm_listener_.get());
+    alarm_reader_ = participant_->reader<idl::Alarm>(alarm_listener_.get());
     safety_listener_ = std::make_unique<TopicListener<idl::SafetyCommand>>(
         topics::kSafetyCommand, log_, nullptr, [this](const idl::SafetyCommand& c, const dds::SampleInfo&) {
           {
@@ -73,7 +74,7 @@ class Console {
           }
           cv_.notify_all();
         });
-    participant_.reader<idl::SafetyCommand>(safety_listener_.get());
+    participant_->reader<idl::SafetyCommand>(safety_listener_.get());
     heartbeat_listener_ = std::make_unique<TopicListener<idl::Heartbeat>>(
         topics::kHeartbeat, log_, nullptr, [this](const idl::Heartbeat& hb, const dds::SampleInfo&) {
           if (hb.service().to_string() != "plant") return;
@@ -83,8 +84,8 @@ class Console {
           if (mode != plant_) ++generation_;
           plant_ = mode;
         });
-    participant_.reader<idl::Heartbeat>(heartbeat_listener_.get());
-    request_writer_ = participant_.writer<idl::AlarmAck>();
+    participant_->reader<idl::Heartbeat>(heartbeat_listener_.get());
+    request_writer_ = participant_->writer<idl::AlarmAck>();
   }
 
   /// Waits until a supervisor is on the bus (its Alarm writer and request reader),
@@ -152,10 +153,10 @@ class Console {
  private:
   ConsoleOptions o_;
   std::shared_ptr<spdlog::logger> log_;
-  Participant participant_;
   std::unique_ptr<TopicListener<idl::Alarm>> alarm_listener_;
   std::unique_ptr<TopicListener<idl::SafetyCommand>> safety_listener_;
   std::unique_ptr<TopicListener<idl::Heartbeat>> heartbeat_listener_;
+  std::unique_ptr<Participant> participant_;  // declared last, destroyed first: its readers use the listeners
   dds::DataReader* alarm_reader_ = nullptr;
   dds::DataWriter* request_writer_ = nullptr;
   std::condition_variable cv_;

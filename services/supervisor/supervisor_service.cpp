@@ -37,6 +37,7 @@ journal::SafetyAction to_journal(idl::SafetyAction a) {
 constexpr std::int64_t kStepWaitNs = 50'000'000;  ///< longest wait for the rest of a step's samples
 constexpr std::int64_t kTickNs = 10'000'000;      ///< liveness check period without samples
 constexpr std::size_t kMaxPending = 20'000;       ///< steps buffered (20 s at 1 kHz)
+constexpr double kLockstepServiceTimeout_s = 2.0; ///< shortest service-lost timeout under lockstep
 
 }  // namespace
 
@@ -51,11 +52,20 @@ void SupervisorService::add_options(CLI::App& app) {
 void SupervisorService::configure() {
   const auto& s = scenario();
   timing_ = loop_timing(s, options().qos_margin_s);
-  heartbeat_timeout_s_ = s.safety.services.heartbeat_timeout_s;
   cs::SupervisorSetup setup = core::sim::supervisor_setup(s);
   monitored_ = {"plant", "estimator", "controller"};
   setup.services = monitored_;
-  safety_ = std::make_unique<journal::JournaledSupervisor>(s.safety, setup, journal_file_, 0.0);
+  cs::SafetyConfig safety = s.safety;
+  if (options().clock == ClockMode::kLockstep && safety.services.heartbeat_timeout_s < kLockstepServiceTimeout_s) {
+    // Lockstep runs as fast as the host allows: a loaded host can pause the whole
+    // loop for a fraction of a second, and a false "service lost" would HOLD the
+    // plant and break the run's equality with `ptsurg sim`.
+    log().info("lockstep: a service is lost after {:g} s of silence (scenario: {:g} s, for realtime)",
+               kLockstepServiceTimeout_s, safety.services.heartbeat_timeout_s);
+    safety.services.heartbeat_timeout_s = kLockstepServiceTimeout_s;
+  }
+  heartbeat_timeout_s_ = safety.services.heartbeat_timeout_s;
+  safety_ = std::make_unique<journal::JournaledSupervisor>(safety, setup, journal_file_, 0.0);
   if (safety_->journal_ok())
     log().info("alarm journal {}: {} alarm(s) reloaded", journal_file_, safety_->restored().size());
   else
@@ -123,15 +133,20 @@ void SupervisorService::activate() {
   };
   measurement_counters_ = watch<idl::JointMeasurement>(
       &timing_[0], [dt](const idl::JointMeasurement& m) { return check_measurement(m, dt); },
-      [this](const idl::JointMeasurement& m) { plant_mode_ = static_cast<int>(m.mode()); });
+      [this](const idl::JointMeasurement& m) {
+        plant_mode_ = static_cast<int>(m.mode());
+        alive("plant");
+      });
   estimate_counters_ = watch<idl::StateEstimate>(
       &timing_[1], [dt](const idl::StateEstimate& e) { return check_estimate(e, dt); },
-      [into_step](const idl::StateEstimate& e) {
+      [this, into_step](const idl::StateEstimate& e) {
+        alive("estimator");
         into_step(e.stamp().k(), [&e](StepSamples& st) { st.estimate = e; });
       });
   command_counters_ = watch<idl::ActuatorCommand>(
       &timing_[2], [dt, u_max](const idl::ActuatorCommand& c) { return check_command(c, dt, u_max); },
-      [into_step](const idl::ActuatorCommand& c) {
+      [this, into_step](const idl::ActuatorCommand& c) {
+        alive("controller");
         into_step(c.stamp().k(), [&c](StepSamples& st) { st.command = c; });
       });
   watch<idl::GroundTruth>(&timing_[3], [dt](const idl::GroundTruth& g) { return check_stamp(g.stamp(), dt); },
@@ -185,7 +200,8 @@ void SupervisorService::check_heartbeats(std::int64_t now_ns) {
   for (auto& [name, s] : seen_) {
     const bool done = s.state == idl::SERVICE_STATE_FINISHED || s.state == idl::SERVICE_STATE_STOPPED;
     if (done || s.stale_reported) continue;
-    if (static_cast<double>(now_ns - s.last_beat_ns) * 1e-9 > heartbeat_timeout_s_) {
+    if (s.last_beat_ns == 0) continue;
+    if (static_cast<double>(now_ns - s.last_alive_ns()) * 1e-9 > heartbeat_timeout_s_) {
       s.stale_reported = true;
       ++heartbeat_timeouts_;
       log().error("{}: no heartbeat for {:g} s (last state {}, step {})", name, heartbeat_timeout_s_,
@@ -204,9 +220,16 @@ std::vector<double> SupervisorService::heartbeat_times(double t_s, std::int64_t 
     if (it == seen_.end()) continue;
     const ServiceSeen& seen = it->second;
     const bool done = seen.state == idl::SERVICE_STATE_FINISHED || seen.state == idl::SERVICE_STATE_STOPPED;
-    times[i] = done ? t_s : t_s - static_cast<double>(now_ns - seen.last_beat_ns) * 1e-9;
+    if (seen.last_beat_ns == 0) continue;  // never announced itself
+    times[i] = done ? t_s : t_s - static_cast<double>(now_ns - seen.last_alive_ns()) * 1e-9;
   }
   return times;
+}
+
+void SupervisorService::alive(const char* service) {
+  const std::int64_t now = monotonic_ns();
+  std::lock_guard<std::mutex> lock(seen_mutex_);
+  seen_[service].last_sample_ns = now;
 }
 
 void SupervisorService::process_ready_steps(std::int64_t now_ns) {

@@ -11,7 +11,11 @@
 // Its time is the loop's, t_k = k·dt, so alarms carry the times `ptsurg sim`
 // gives them. Between steps (a stalled lockstep loop, a dead plant) it steps
 // every 10 ms at the last t_k with no samples, so that liveness keeps being
-// watched: the silence of each service's heartbeat is measured in wall time.
+// watched: the silence of each service is measured in wall time, from its last
+// heartbeat or its last loop sample, whichever is newer (a loaded host can delay a
+// heartbeat thread while the loop itself runs on; a dead service sends neither).
+// Under lockstep the service-lost timeout is at least 2 s (a paused host must not
+// HOLD a deterministic run); under realtime it is the scenario's.
 //
 // Every alarm transition is journaled, then published on ptsurg/alarm (keyed by id,
 // transient-local: a late console sees every alarm's state). On a high-priority
@@ -75,6 +79,8 @@ class SupervisorService : public Service {
   struct ServiceSeen {
     idl::ServiceState state = idl::SERVICE_STATE_CONFIGURED;
     std::int64_t last_beat_ns = 0;
+    std::int64_t last_sample_ns = 0;  ///< its last loop sample: as good a sign of life as a heartbeat
+    std::int64_t last_alive_ns() const { return std::max(last_beat_ns, last_sample_ns); }
     std::uint64_t last_k = 0;
     bool stale_reported = false;
   };
@@ -105,6 +111,8 @@ class SupervisorService : public Service {
   /// Open alarms that call for a safe hold (docs/safety.md).
   std::vector<const core::safety::Alarm*> hold_alarms() const;
   std::vector<double> heartbeat_times(double t_s, std::int64_t now_ns);
+  /// A loop sample from `service` arrived (listener threads).
+  void alive(const char* service);
 
   std::string report_file_;
   std::string journal_file_ = "ptsurg-alarms.sqlite";

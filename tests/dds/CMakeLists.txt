@@ -26,6 +26,8 @@ ptsurg_dds_test(test_dds_shm_cleanup SOURCES shm_cleanup_test.cpp LIBS ptsurg::l
 ptsurg_dds_test(test_dds_plant SOURCES plant_commands_test.cpp LIBS ptsurg::launcher)
 ptsurg_dds_test(test_dds_launch SOURCES launch_test.cpp LIBS ptsurg::launcher)
 ptsurg_dds_test(test_dds_realtime SERIAL SOURCES realtime_test.cpp LIBS ptsurg::launcher)
+ptsurg_dds_test(test_dds_supervisor SOURCES supervisor_test.cpp LIBS ptsurg::launcher ptsurg::config)
+ptsurg_dds_test(test_dds_supervisor_realtime SERIAL SOURCES supervisor_realtime_test.cpp LIBS ptsurg::launcher ptsurg::config)
 
 # `ptsurg run` through the command line (needs the ptsurg executable).
 if(TARGET ptsurg)

@@ -10,6 +10,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <cstdio>
+
 #include <cmath>
 #include <limits>
 #include <string>
@@ -196,10 +198,13 @@ TEST_CASE("supervisor: service, delay and saturation alarms from plain numbers",
   }
   const Raised* lost = rec.first(ConditionCode::kServiceLost, "controller");
   REQUIRE(lost != nullptr);
-  CHECK(lost->t_s == Approx(2.2).margin(1.5 * kDt));
+  const double timeout = SafetyConfig{}.services.heartbeat_timeout_s;  // last beat at 1.9 s
+  CHECK(lost->t_s == Approx(1.9 + timeout).margin(1.5 * kDt));
   CHECK(lost->alarm.priority == Priority::kHigh);
   CHECK(lost->alarm.kind == AlarmKind::kTechnical);
-  CHECK(std::string(lost->alarm.message.view()).rfind("Controller lost \u2014 no heartbeat for 0.30", 0) == 0);
+  char expected[64];
+  std::snprintf(expected, sizeof expected, "Controller lost \u2014 no heartbeat for %.2f", timeout);
+  CHECK(std::string(lost->alarm.message.view()).rfind(expected, 0) == 0);
   const Raised* never = rec.first(ConditionCode::kServiceNeverAppeared, "estimator");
   REQUIRE(never != nullptr);
   CHECK(never->t_s == Approx(5.0).margin(1.5 * kDt));
