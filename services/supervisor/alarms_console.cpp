@@ -362,11 +362,13 @@ void add_console_options(CLI::App& alarms, ConsoleOptions& o) {
   CLI::App* ack = alarms.add_subcommand("ack", "Acknowledge one alarm (its id as --live shows it)");
   ack->add_option("id", o.alarm_id, "Alarm id, up to 8 hex digits")->required()->type_name("ID");
   ack->callback([&o] { o.action = "ack"; });
-  alarms.add_subcommand("resume", "Ask the supervisor to lift the safe hold (refused while a hold alarm is open)")
-      ->callback([&o] { o.action = "resume"; });
-  alarms.add_subcommand("pause-audio", "Pause the audio of every audible alarm")->callback([&o] {
-    o.action = "pause-audio";
-  });
+  CLI::App* resume = alarms.add_subcommand(
+      "resume", "Ask the supervisor to lift the safe hold (refused while a hold alarm is open)");
+  resume->callback([&o] { o.action = "resume"; });
+  CLI::App* pause = alarms.add_subcommand("pause-audio", "Pause the audio of every audible alarm");
+  pause->callback([&o] { o.action = "pause-audio"; });
+  // The options of `alarms` (--domain, --operator, ...) may follow the subcommand.
+  for (CLI::App* sub : {ack, resume, pause}) sub->fallthrough();
 }
 
 extern "C" void console_on_signal(int) { request_stop(); }

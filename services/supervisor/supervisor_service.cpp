@@ -189,10 +189,11 @@ void SupervisorService::activate() {
 }
 
 std::vector<std::string> SupervisorService::unmatched() const {
-  std::vector<std::string> missing;
-  for (const auto& w : watches_)
-    if (w->steps && matched_count(w->reader) == 0) missing.push_back(w->topic);
-  return missing;
+  // Ready as soon as its endpoints exist: the supervisor must serve the console
+  // (alarms, acknowledgements) whether or not the loop's services are up; a
+  // missing one is what its alarms are for. Late-matched loop readers still get
+  // the samples (transient-local, 1 s of history).
+  return {};
 }
 
 void SupervisorService::check_heartbeats(std::int64_t now_ns) {

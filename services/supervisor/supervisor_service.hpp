@@ -31,6 +31,10 @@
 //
 // It also counts, per topic, the samples, rejected samples, DDS-reported lost
 // samples, step gaps, deadline misses and liveliness changes (--report FILE: JSON).
+// It is READY as soon as its endpoints exist (it serves a console before the loop
+// starts). Before the first loop sample its clock stays at t = 0: a service that
+// dies then is alarmed, but one that never appears is named by the plant's and
+// the launcher's start-up waits, not by a never-appeared alarm.
 // Ends when the plant reports FINISHED / STOPPED / FAULT, or on SIGINT/SIGTERM.
 //
 // Inputs:  every ptsurg topic

@@ -34,4 +34,7 @@ if(TARGET ptsurg)
   add_test(NAME dds.cli_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_run_cli.sh $<TARGET_FILE:ptsurg>
                                     ${PROJECT_SOURCE_DIR} 48)
   set_tests_properties(dds.cli_run PROPERTIES TIMEOUT 120)
+  add_test(NAME dds.cli_alarms COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_alarms_cli.sh $<TARGET_FILE:ptsurg>
+                                       ${PROJECT_SOURCE_DIR} 136)
+  set_tests_properties(dds.cli_alarms PROPERTIES TIMEOUT 180)
 endif()
