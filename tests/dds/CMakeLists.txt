@@ -23,7 +23,7 @@ ptsurg_dds_test(test_dds_timing_qos SOURCES timing_qos_test.cpp LIBS ptsurg::tim
 ptsurg_dds_test(test_dds_channel_set SOURCES channel_set_test.cpp LIBS ptsurg::plant_channels)
 ptsurg_dds_test(test_dds_qos_profiles SOURCES qos_profiles_test.cpp LIBS ptsurg::services_common)
 ptsurg_dds_test(test_dds_shm_cleanup SOURCES shm_cleanup_test.cpp LIBS ptsurg::launcher)
-ptsurg_dds_test(test_dds_plant SOURCES plant_commands_test.cpp LIBS ptsurg::launcher)
+ptsurg_dds_test(test_dds_plant SOURCES plant_commands_test.cpp LIBS ptsurg::launcher ptsurg::config)
 ptsurg_dds_test(test_dds_launch SOURCES launch_test.cpp LIBS ptsurg::launcher)
 ptsurg_dds_test(test_dds_realtime SERIAL SOURCES realtime_test.cpp LIBS ptsurg::launcher)
 ptsurg_dds_test(test_dds_supervisor SOURCES supervisor_test.cpp LIBS ptsurg::launcher ptsurg::config)

@@ -2,11 +2,15 @@
 // drops the sample with a counter and a log line, and the run goes on. A bad
 // sample from another writer does not disturb the step at all (the controller's
 // valid command is applied); a bad command from the controller itself makes the
-// plant hold its last valid command for that step and flag it.
+// plant hold its last valid command for that step and flag it. A SafetyCommand
+// HOLD puts it on its hold law (core/safety/hold_law.hpp) from the next step, until
+// a RESUME. A FaultCommand changes a channel profile at run time.
 //
 // The real ptsurg-plant runs as a process; this test plays the controller (and a
-// second, faulty writer) over DDS on its own domain.
+// second, faulty writer, and the supervisor) over DDS on its own domain.
 
+#include "config/scenario_loader.hpp"
+#include "core/model/robot_model.hpp"
 #include "services/common/dds_participant.hpp"
 #include "services/common/service.hpp"
 #include "services/common/step_mailbox.hpp"
@@ -283,4 +287,91 @@ TEST_CASE("a FaultCommand changes a channel profile at run time and a bad one is
   CHECK(status->ok());
   const std::string plant_log = launcher::tail_of(dir.path / "plant.log", 200);
   CHECK(plant_log.find("fault commands: 2 applied, 1 refused") != std::string::npos);
+}
+
+TEST_CASE("a SafetyCommand HOLD puts the plant on its hold law at the next step; RESUME gives control back",
+          "[dds][plant][hold]") {
+  constexpr int kHoldDomain = 52;
+  TempDir dir;
+  TransportOptions t;
+  t.domain_id = kHoldDomain;
+  t.qos_file = kSource + "/deploy/qos/ptsurg_qos.xml";
+  t.profile = "ptsurg_test";
+  auto log = make_logger("plant_hold_test", "warn");
+
+  StepMailbox<idl::JointMeasurement> measurements(128);
+  StepMailbox<idl::GroundTruth> truths(128);
+  TopicListener<idl::JointMeasurement> meas_listener(
+      topics::kJointMeasurement, log, nullptr,
+      [&](const idl::JointMeasurement& m, const eprosima::fastdds::dds::SampleInfo&) { measurements.put(m.stamp().k(), m); });
+  TopicListener<idl::GroundTruth> truth_listener(
+      topics::kGroundTruth, log, nullptr,
+      [&](const idl::GroundTruth& g, const eprosima::fastdds::dds::SampleInfo&) { truths.put(g.stamp().k(), g); });
+  auto controller = std::make_unique<Participant>("ptsurg_test_controller", t, log);
+  auto supervisor = std::make_unique<Participant>("ptsurg_test_supervisor", t, log);
+  auto* cmd_writer = controller->writer<idl::ActuatorCommand>();
+  auto* hb_writer = controller->writer<idl::Heartbeat>();
+  auto* safety_writer = supervisor->writer<idl::SafetyCommand>();
+  controller->reader<idl::JointMeasurement>(&meas_listener);
+  controller->reader<idl::GroundTruth>(&truth_listener);
+
+  launcher::ChildProcess plant("plant", plant_argv(kHoldDomain, t.qos_file), dir.path / "plant.log");
+  for (int i = 0; i < 2000 && (matched_count(cmd_writer) == 0 || matched_count(safety_writer) == 0); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  REQUIRE(matched_count(safety_writer) > 0);
+  idl::Heartbeat hb;
+  hb.service("controller");
+  hb.state(idl::SERVICE_STATE_READY);
+  hb_writer->write(&hb);
+
+  auto safety = [&](idl::SafetyAction a) {
+    idl::SafetyCommand sc;
+    sc.action(a);
+    sc.alarm_id(0x1234abcd);
+    sc.reason("test");
+    safety_writer->write(&sc);
+    REQUIRE(safety_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0)) ==
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  };
+  std::atomic<bool> never{false};
+  std::vector<idl::JointMeasurement> m(kSteps);
+  for (std::uint64_t k = 0; k < kSteps; ++k) {
+    INFO("step " << k << "; plant log: " << launcher::tail_of(dir.path / "plant.log", 3));
+    REQUIRE(measurements.wait_take(k, m[k], std::chrono::seconds(20), never));
+    if (k == 10) safety(idl::SAFETY_ACTION_HOLD);  // received during step 10
+    if (k == 30) safety(idl::SAFETY_ACTION_RESUME);
+    idl::ActuatorCommand c = command(k);
+    cmd_writer->write(&c);
+  }
+  std::vector<idl::GroundTruth> g(kSteps);
+  for (std::uint64_t k = 0; k < kSteps; ++k) REQUIRE(truths.wait_take(k, g[k], std::chrono::seconds(10), never));
+  const auto status = plant.wait_for(std::chrono::seconds(10));
+  REQUIRE(status);
+  CHECK(status->ok());
+
+  // The hold law: the nominal model's static force at the posture measured at step 11.
+  const auto s = ptsurg::config::load_scenario(kSource + "/deploy/scenarios/step.yaml", {});
+  const ptsurg::core::Vec2 posture = to_vec(m[11].y_rad());
+  const ptsurg::core::Vec2 hold_force =
+      ptsurg::core::model::RobotModel(s.robot).potential_force(posture).cwiseMax(-s.channels.u_max_nm).cwiseMin(s.channels.u_max_nm);
+  // RESUME arrives while the held plant runs on at real-time pace: it takes effect
+  // at the first step that starts after it.
+  std::uint64_t resumed = 31;
+  while (resumed < kSteps && m[resumed].mode() != idl::PLANT_MODE_RUN) ++resumed;
+  REQUIRE(resumed < kSteps);
+  for (std::uint64_t k = 0; k < kSteps; ++k) {
+    INFO("step " << k);
+    const bool held = k >= 11 && k < resumed;
+    CHECK(m[k].mode() == (held ? idl::PLANT_MODE_HOLD_SUPERVISOR : idl::PLANT_MODE_RUN));
+    CHECK(g[k].command_held() == held);
+    if (held) {
+      CHECK(g[k].force_nm()[0] == Approx(hold_force(0)).margin(1e-12));
+      CHECK(g[k].force_nm()[1] == Approx(hold_force(1)).margin(1e-12));
+    } else {
+      CHECK(g[k].force_nm()[0] == Approx(0.01 * static_cast<double>(k)).margin(1e-15));
+    }
+  }
+  const std::string plant_log = launcher::tail_of(dir.path / "plant.log", 200);
+  CHECK(plant_log.find("HOLD from supervisor (alarm 1234abcd)") != std::string::npos);
+  CHECK(plant_log.find("RESUME by supervisor") != std::string::npos);
 }
