@@ -117,6 +117,8 @@ class Console {
     return cv_.wait_for(lock, std::chrono::duration<double>(o_.timeout_s), [&] { return done(); });
   }
 
+  bool supervisor_present() const { return matched_count(alarm_reader_) > 0; }
+
   std::vector<idl::Alarm> open_alarms() {
     std::lock_guard<std::mutex> lock(mutex_);
     std::vector<idl::Alarm> out;
@@ -221,7 +223,7 @@ class RawKeys {
 
 int live(Console& c, const ConsoleOptions& o) {
   const bool tty = ::isatty(STDOUT_FILENO) == 1;
-  if (!c.wait_for_supervisor()) {
+  if (o.once && !c.wait_for_supervisor()) {
     std::fprintf(stderr, "ptsurg: error: no supervisor on domain %d within %g s\n", o.transport.domain_id, o.timeout_s);
     return 1;
   }
@@ -231,19 +233,29 @@ int live(Console& c, const ConsoleOptions& o) {
     std::fputs(table(open, tty).c_str(), stdout);
     return 0;
   }
+  // Live: waits for a supervisor as long as it runs, and keeps the last state shown
+  // when the supervisor goes away.
   RawKeys keys;
   std::string status;
   std::uint64_t drawn = ~0ULL;
+  bool connected = false;
   const auto until = o.duration_s > 0 ? Clock::now() + std::chrono::duration<double>(o.duration_s)
                                       : Clock::time_point::max();
   while (!stop_flag().load() && Clock::now() < until) {
+    const bool now_connected = c.supervisor_present();
+    if (now_connected != connected) {
+      connected = now_connected;
+      drawn = ~0ULL;
+      if (!tty) std::printf("supervisor %s on domain %d\n", connected ? "connected" : "gone", o.transport.domain_id);
+    }
     if (tty) {
       if (c.generation() != drawn) {
         drawn = c.generation();
         const auto open = c.open_alarms();
-        std::fputs(fmt::format("\033[H\033[2Jptsurg alarms - domain {} - plant: {} - {} open\n"
+        std::fputs(fmt::format("\033[H\033[2Jptsurg alarms - domain {} - supervisor: {} - plant: {} - {} open\n"
                                "keys: 1-9 acknowledge, p pause audio, r resume, q quit   {}\n\n{}",
-                               o.transport.domain_id, c.plant(), open.size(), status, table(open, true))
+                               o.transport.domain_id, connected ? "connected" : "waiting", c.plant(), open.size(),
+                               status, table(open, true))
                        .c_str(),
                    stdout);
         std::fflush(stdout);

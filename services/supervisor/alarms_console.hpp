@@ -4,7 +4,8 @@
 //   ptsurg alarms --live          joins the domain and shows every open alarm,
 //                                 coloured by priority (high red, medium yellow,
 //                                 low cyan), with the plant's mode; redrawn in place
-//                                 on a terminal. Keys: 1–9 acknowledge that row,
+//                                 on a terminal. Waits for a supervisor as long as
+//                                 it runs; keeps the last state when it goes. Keys: 1–9 acknowledge that row,
 //                                 p pause audio, r request RESUME, q quit.
 //                                 Not on a terminal (a log, a test): one line per
 //                                 alarm change, "ALARM <id> <priority> <state> ...".

@@ -2,9 +2,10 @@
 # `ptsurg alarms` end to end, through the command line:
 #   - bad input: no mode, a missing journal (exit 2), a file that is not a journal
 #     (exit 1), a malformed alarm id (exit 2), no supervisor on the domain (exit 1);
-#   - `ptsurg run` of the step scenario (f_a from 4 s, f_s from 6 s) leaves a journal
-#     in DIR/logs whose history (table and JSON) holds both faults' alarms on both
-#     joints, the same ones metrics.json reports;
+#   - `ptsurg run` of the step scenario (f_a from 4 s, f_s from 6 s): a live console
+#     started before it shows the sensor-fault alarms of both joints as they are
+#     raised; the run leaves a journal in DIR/logs whose history (table and JSON)
+#     holds both faults' alarms on both joints, the same ones metrics.json reports;
 #   - against a live supervisor whose journal is corrupt: `--live --once` shows the
 #     high-priority journal alarm, `ack ID` acknowledges it, `resume` is refused
 #     (the plant is not held).
@@ -54,9 +55,19 @@ grep -q "expected up to 8 hex digits" "$TMP/bad_id.err" || fail bad_id "message:
 expect_exit nobody 1 "$PTSURG" alarms --live --once "${DDS[@]}" --timeout-s 1
 grep -q "no supervisor on domain $DOMAIN" "$TMP/nobody.err" || fail nobody "message: $(cat "$TMP/nobody.err")"
 
-# --- a run's journal -------------------------------------------------------------
+# --- a run's journal, and a live console that was waiting for it ----------------
+"$PTSURG" alarms --live "${DDS[@]}" --duration-s 120 >"$TMP/live_run.out" 2>"$TMP/live_run.err" &
+LIVE_PID=$!
 "$PTSURG" run "$SCENARIO" --set sim.duration_s=8 --clock lockstep "${DDS[@]}" --no-plots --out "$TMP/run" \
   >"$TMP/run.out" 2>&1 || fail run "ptsurg run failed: $(tail -3 "$TMP/run.out")"
+sleep 1
+kill -INT "$LIVE_PID" 2>/dev/null
+wait "$LIVE_PID" || fail live_run "the live console exited $?: $(cat "$TMP/live_run.err")"
+grep -q "supervisor connected on domain $DOMAIN" "$TMP/live_run.out" || fail live_run "never connected: $(head -5 "$TMP/live_run.out")"
+for joint in theta_1 theta_2; do
+  grep -E "^ALARM [0-9a-f]{8} high active sensor_fault $joint " "$TMP/live_run.out" >/dev/null \
+    || fail live_run "no live sensor_fault on $joint: $(head -20 "$TMP/live_run.out")"
+done
 JOURNAL="$TMP/run/logs/alarms.sqlite"
 if [ -s "$JOURNAL" ]; then
   expect_exit history 0 "$PTSURG" alarms --journal "$JOURNAL"
