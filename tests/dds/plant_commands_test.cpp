@@ -85,6 +85,49 @@ std::vector<std::string> plant_argv(int domain, const std::string& qos_file) {
   return argv;
 }
 
+/// The test's side of the bus on its own domain: a "controller" participant whose
+/// readers put JointMeasurement and GroundTruth samples into mailboxes by step,
+/// with its command and heartbeat writers. Other test participants use `t`.
+struct PlantBus {
+  PlantBus(int domain, const std::string& name)
+      : log(make_logger(name, "warn")),
+        meas_listener(topics::kJointMeasurement, log, nullptr,
+                      [this](const idl::JointMeasurement& m, const eprosima::fastdds::dds::SampleInfo&) {
+                        measurements.put(m.stamp().k(), m);
+                      }),
+        truth_listener(topics::kGroundTruth, log, nullptr,
+                       [this](const idl::GroundTruth& g, const eprosima::fastdds::dds::SampleInfo&) {
+                         truths.put(g.stamp().k(), g);
+                       }) {
+    t.domain_id = domain;
+    t.qos_file = kSource + "/deploy/qos/ptsurg_qos.xml";
+    t.profile = "ptsurg_test";
+    controller = std::make_unique<Participant>("ptsurg_test_controller", t, log);
+    cmd_writer = controller->writer<idl::ActuatorCommand>();
+    hb_writer = controller->writer<idl::Heartbeat>();
+    controller->reader<idl::JointMeasurement>(&meas_listener);
+    controller->reader<idl::GroundTruth>(&truth_listener);
+  }
+  /// The plant starts its loop once "controller" reports READY.
+  void announce_ready() {
+    idl::Heartbeat hb;
+    hb.service("controller");
+    hb.state(idl::SERVICE_STATE_READY);
+    hb_writer->write(&hb);
+  }
+
+  TempDir dir;
+  TransportOptions t;
+  std::shared_ptr<spdlog::logger> log;
+  StepMailbox<idl::JointMeasurement> measurements{128};
+  StepMailbox<idl::GroundTruth> truths{128};
+  TopicListener<idl::JointMeasurement> meas_listener;
+  TopicListener<idl::GroundTruth> truth_listener;
+  std::unique_ptr<Participant> controller;  // after the listeners: destroyed before them
+  eprosima::fastdds::dds::DataWriter* cmd_writer = nullptr;
+  eprosima::fastdds::dds::DataWriter* hb_writer = nullptr;
+};
+
 }  // namespace
 
 TEST_CASE("the plant rejects bad commands without disturbing the run", "[dds][plant]") {
@@ -187,37 +230,17 @@ TEST_CASE("the plant rejects bad commands without disturbing the run", "[dds][pl
 
 TEST_CASE("a FaultCommand changes a channel profile at run time and a bad one is refused", "[dds][plant]") {
   constexpr int kFaultDomain = 51;
-  TempDir dir;
-  TransportOptions t;
-  t.domain_id = kFaultDomain;
-  t.qos_file = kSource + "/deploy/qos/ptsurg_qos.xml";
-  t.profile = "ptsurg_test";
-  auto log = make_logger("plant_fault_test", "warn");
-
-  StepMailbox<idl::JointMeasurement> measurements(128);
-  StepMailbox<idl::GroundTruth> truths(128);
-  TopicListener<idl::JointMeasurement> meas_listener(
-      topics::kJointMeasurement, log, nullptr,
-      [&](const idl::JointMeasurement& m, const eprosima::fastdds::dds::SampleInfo&) { measurements.put(m.stamp().k(), m); });
-  TopicListener<idl::GroundTruth> truth_listener(
-      topics::kGroundTruth, log, nullptr,
-      [&](const idl::GroundTruth& g, const eprosima::fastdds::dds::SampleInfo&) { truths.put(g.stamp().k(), g); });
-  Participant controller("ptsurg_test_controller", t, log);
+  PlantBus bus(kFaultDomain, "plant_fault_test");
+  auto [dir, t, log, measurements, truths] = std::tie(bus.dir, bus.t, bus.log, bus.measurements, bus.truths);
   Participant console("ptsurg_test_drill", t, log);
-  auto* cmd_writer = controller.writer<idl::ActuatorCommand>();
-  auto* hb_writer = controller.writer<idl::Heartbeat>();
   auto* fault_writer = console.writer<idl::FaultCommand>();
-  controller.reader<idl::JointMeasurement>(&meas_listener);
-  controller.reader<idl::GroundTruth>(&truth_listener);
+  auto* cmd_writer = bus.cmd_writer;
 
   launcher::ChildProcess plant("plant", plant_argv(kFaultDomain, t.qos_file), dir.path / "plant.log");
   for (int i = 0; i < 2000 && (matched_count(cmd_writer) == 0 || matched_count(fault_writer) == 0); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   REQUIRE(matched_count(fault_writer) > 0);
-  idl::Heartbeat hb;
-  hb.service("controller");
-  hb.state(idl::SERVICE_STATE_READY);
-  hb_writer->write(&hb);
+  bus.announce_ready();
 
   auto fault = [](idl::FaultAction action, unsigned short joint, double offset) {
     idl::FaultCommand f;
@@ -292,37 +315,17 @@ TEST_CASE("a FaultCommand changes a channel profile at run time and a bad one is
 TEST_CASE("a SafetyCommand HOLD puts the plant on its hold law at the next step; RESUME gives control back",
           "[dds][plant][hold]") {
   constexpr int kHoldDomain = 52;
-  TempDir dir;
-  TransportOptions t;
-  t.domain_id = kHoldDomain;
-  t.qos_file = kSource + "/deploy/qos/ptsurg_qos.xml";
-  t.profile = "ptsurg_test";
-  auto log = make_logger("plant_hold_test", "warn");
-
-  StepMailbox<idl::JointMeasurement> measurements(128);
-  StepMailbox<idl::GroundTruth> truths(128);
-  TopicListener<idl::JointMeasurement> meas_listener(
-      topics::kJointMeasurement, log, nullptr,
-      [&](const idl::JointMeasurement& m, const eprosima::fastdds::dds::SampleInfo&) { measurements.put(m.stamp().k(), m); });
-  TopicListener<idl::GroundTruth> truth_listener(
-      topics::kGroundTruth, log, nullptr,
-      [&](const idl::GroundTruth& g, const eprosima::fastdds::dds::SampleInfo&) { truths.put(g.stamp().k(), g); });
-  auto controller = std::make_unique<Participant>("ptsurg_test_controller", t, log);
+  PlantBus bus(kHoldDomain, "plant_hold_test");
+  auto [dir, t, log, measurements, truths] = std::tie(bus.dir, bus.t, bus.log, bus.measurements, bus.truths);
   auto supervisor = std::make_unique<Participant>("ptsurg_test_supervisor", t, log);
-  auto* cmd_writer = controller->writer<idl::ActuatorCommand>();
-  auto* hb_writer = controller->writer<idl::Heartbeat>();
+  auto* cmd_writer = bus.cmd_writer;
   auto* safety_writer = supervisor->writer<idl::SafetyCommand>();
-  controller->reader<idl::JointMeasurement>(&meas_listener);
-  controller->reader<idl::GroundTruth>(&truth_listener);
 
   launcher::ChildProcess plant("plant", plant_argv(kHoldDomain, t.qos_file), dir.path / "plant.log");
   for (int i = 0; i < 2000 && (matched_count(cmd_writer) == 0 || matched_count(safety_writer) == 0); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   REQUIRE(matched_count(safety_writer) > 0);
-  idl::Heartbeat hb;
-  hb.service("controller");
-  hb.state(idl::SERVICE_STATE_READY);
-  hb_writer->write(&hb);
+  bus.announce_ready();
 
   auto safety = [&](idl::SafetyAction a) {
     idl::SafetyCommand sc;
