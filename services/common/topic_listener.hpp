@@ -14,6 +14,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -46,15 +47,21 @@ class TopicListener : public eprosima::fastdds::dds::DataReaderListener {
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;  // instance state change (disposed / writer gone)
-      const std::string reason = validate_ ? validate_(sample_, info) : std::string();
-      if (!reason.empty()) {
-        const auto n = ++counters_.rejected;
-        if (n <= 20 || n % 1000 == 0)
-          log_->warn("{}: dropped a sample ({}); {} dropped so far", topic_, reason, n);
-        continue;
+      // Nothing may escape into the middleware's thread (std::terminate): a sample
+      // whose check or handling throws is dropped like an invalid one.
+      std::string reason;
+      try {
+        reason = validate_ ? validate_(sample_, info) : std::string();
+        if (reason.empty()) {
+          ++counters_.samples;
+          if (handle_) handle_(sample_, info);
+          continue;
+        }
+      } catch (const std::exception& e) {
+        reason = std::string("handling it failed: ") + e.what();
       }
-      ++counters_.samples;
-      if (handle_) handle_(sample_, info);
+      const auto n = ++counters_.rejected;
+      if (n <= 20 || n % 1000 == 0) log_->warn("{}: dropped a sample ({}); {} dropped so far", topic_, reason, n);
     }
   }
 

@@ -78,8 +78,21 @@ void PlantService::activate() {
       });
   participant().reader<idl::Heartbeat>(heartbeat_listener_.get());
 
+  // SafetyCommand is transient-local, so that a plant that (re)starts learns of a
+  // HOLD in force. A RESUME or STOP written before this plant started is history,
+  // not a command to it: ignored (an old HOLD is obeyed: holding is the safe side).
+  const std::int64_t started_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                      std::chrono::system_clock::now().time_since_epoch())
+                                      .count();
   safety_listener_ = std::make_unique<TopicListener<idl::SafetyCommand>>(
-      topics::kSafetyCommand, logger(), nullptr, [this](const idl::SafetyCommand& sc, const dds::SampleInfo&) {
+      topics::kSafetyCommand, logger(),
+      [started_ns](const idl::SafetyCommand& sc, const dds::SampleInfo& info) -> std::string {
+        const bool lifts = sc.action() == idl::SAFETY_ACTION_RESUME || sc.action() == idl::SAFETY_ACTION_STOP;
+        if (lifts && info.source_timestamp.to_ns() < started_ns)
+          return "a RESUME/STOP written before this plant started (history)";
+        return {};
+      },
+      [this](const idl::SafetyCommand& sc, const dds::SampleInfo&) {
         if (sc.action() == idl::SAFETY_ACTION_STOP) {
           log().warn("safety: STOP ({})", sc.reason().to_string());
           request_stop();
@@ -230,6 +243,9 @@ void PlantService::enter_hold(std::uint64_t k, idl::PlantMode mode, const std::s
   if (mode_ == mode) return;
   if (!holding()) {
     hold_law_->engage(last_y_);
+    // After a RESUME, a step without a valid command falls back to the hold
+    // command, never to the controller's command from before the hold.
+    last_valid_u_ = hold_law_->command();
     ++holds_entered_;
   }
   mode_ = mode;

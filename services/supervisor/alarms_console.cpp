@@ -66,10 +66,11 @@ class Console {
         });
     alarm_reader_ = participant_->reader<idl::Alarm>(alarm_listener_.get());
     safety_listener_ = std::make_unique<TopicListener<idl::SafetyCommand>>(
-        topics::kSafetyCommand, log_, nullptr, [this](const idl::SafetyCommand& c, const dds::SampleInfo&) {
+        topics::kSafetyCommand, log_, nullptr, [this](const idl::SafetyCommand& c, const dds::SampleInfo& info) {
           {
             std::lock_guard<std::mutex> lock(mutex_);
-            commands_.push_back(c);
+            if (commands_.size() >= 1000) commands_.erase(commands_.begin());
+            commands_.push_back({c, info.source_timestamp.to_ns()});
             ++generation_;
           }
           cv_.notify_all();
@@ -87,6 +88,10 @@ class Console {
     participant_->reader<idl::Heartbeat>(heartbeat_listener_.get());
     request_writer_ = participant_->writer<idl::AlarmAck>();
   }
+
+  ~Console() { participant_.reset(); }  // no callback may outlive the members below
+  Console(const Console&) = delete;
+  Console& operator=(const Console&) = delete;
 
   /// Waits until a supervisor is on the bus (its Alarm writer and request reader),
   /// then briefly for the alarms it holds (transient-local) to arrive.
@@ -150,7 +155,7 @@ class Console {
   std::mutex mutex_;
   std::map<std::uint32_t, idl::Alarm> alarms_;
   std::vector<idl::Alarm> changes_;
-  std::vector<idl::SafetyCommand> commands_;
+  std::vector<std::pair<idl::SafetyCommand, std::int64_t>> commands_;  ///< with the source time (ns since epoch)
 
  private:
   ConsoleOptions o_;
@@ -239,6 +244,7 @@ int live(Console& c, const ConsoleOptions& o) {
   std::string status;
   std::uint64_t drawn = ~0ULL;
   bool connected = false;
+  std::vector<std::uint32_t> rows;  // alarm ids in the order last shown: keys 1-9 pick from these
   const auto until = o.duration_s > 0 ? Clock::now() + std::chrono::duration<double>(o.duration_s)
                                       : Clock::time_point::max();
   while (!stop_flag().load() && Clock::now() < until) {
@@ -252,6 +258,8 @@ int live(Console& c, const ConsoleOptions& o) {
       if (c.generation() != drawn) {
         drawn = c.generation();
         const auto open = c.open_alarms();
+        rows.clear();
+        for (const auto& a : open) rows.push_back(a.alarm_id());
         std::fputs(fmt::format("\033[H\033[2Jptsurg alarms - domain {} - supervisor: {} - plant: {} - {} open\n"
                                "keys: 1-9 acknowledge, p pause audio, r resume, q quit   {}\n\n{}",
                                o.transport.domain_id, connected ? "connected" : "waiting", c.plant(), open.size(),
@@ -260,6 +268,7 @@ int live(Console& c, const ConsoleOptions& o) {
                    stdout);
         std::fflush(stdout);
       }
+      c.take_changes();  // shown through the table
     } else {
       for (const auto& a : c.take_changes()) std::fputs((alarm_line(a) + "\n").c_str(), stdout);
       std::fflush(stdout);
@@ -267,11 +276,10 @@ int live(Console& c, const ConsoleOptions& o) {
     const char key = keys.poll_key(100);
     if (key == 'q') break;
     if (key >= '1' && key <= '9') {
-      const auto open = c.open_alarms();
       const auto row = static_cast<std::size_t>(key - '1');
-      if (row < open.size()) {
-        c.send(idl::OPERATOR_REQUEST_ACKNOWLEDGE, open[row].alarm_id());
-        status = fmt::format("acknowledge {:08x} sent", open[row].alarm_id());
+      if (row < rows.size()) {  // the row the surgeon saw, even if the list changed since
+        c.send(idl::OPERATOR_REQUEST_ACKNOWLEDGE, rows[row]);
+        status = fmt::format("acknowledge {:08x} sent", rows[row]);
       }
       drawn = ~0ULL;
     } else if (key == 'p') {
@@ -307,7 +315,7 @@ int acknowledge(Console& c, const ConsoleOptions& o, std::uint32_t id) {
   c.send(idl::OPERATOR_REQUEST_ACKNOWLEDGE, id);
   const bool done = c.wait_until([&] {
     const auto& a = c.alarms_[id];
-    return a.transition().to_string() == "acknowledged";
+    return a.transition().to_string() == "acknowledged" || a.state() == idl::ALARM_STATE_CLEARED;
   });
   if (!done) {
     std::fprintf(stderr, "ptsurg: error: the supervisor did not confirm acknowledging %08x within %g s\n", id,
@@ -326,17 +334,16 @@ int resume(Console& c, const ConsoleOptions& o) {
     std::fprintf(stderr, "ptsurg: error: no supervisor on domain %d within %g s\n", o.transport.domain_id, o.timeout_s);
     return 1;
   }
-  std::size_t seen = 0;
-  {
-    std::lock_guard<std::mutex> lock(c.mutex_);
-    seen = c.commands_.size();
-  }
+  // The answer is a SafetyCommand for this operator written after the request
+  // (transient-local history may still bring older ones; 0.5 s of clock slack).
+  const std::int64_t sent_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                   std::chrono::system_clock::now().time_since_epoch())
+                                   .count() - 500'000'000;
   c.send(idl::OPERATOR_REQUEST_RESUME, 0);
   idl::SafetyCommand answer;
   const bool got = c.wait_until([&] {
-    for (std::size_t i = seen; i < c.commands_.size(); ++i) {
-      const auto& sc = c.commands_[i];
-      if (sc.operator_id().to_string() == o.operator_id &&
+    for (const auto& [sc, source_ns] : c.commands_) {
+      if (source_ns >= sent_ns && sc.operator_id().to_string() == o.operator_id &&
           (sc.action() == idl::SAFETY_ACTION_RESUME || sc.action() == idl::SAFETY_ACTION_NONE)) {
         answer = sc;
         return true;

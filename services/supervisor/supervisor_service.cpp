@@ -38,6 +38,7 @@ constexpr std::int64_t kStepWaitNs = 50'000'000;  ///< longest wait for the rest
 constexpr std::int64_t kTickNs = 10'000'000;      ///< liveness check period without samples
 constexpr std::size_t kMaxPending = 20'000;       ///< steps buffered (20 s at 1 kHz)
 constexpr double kLockstepServiceTimeout_s = 2.0; ///< shortest service-lost timeout under lockstep
+constexpr std::size_t kMaxReportedAlarms = 10'000; ///< raises listed in the report (the journal has all)
 
 }  // namespace
 
@@ -131,25 +132,33 @@ void SupervisorService::activate() {
     }
     inbox_cv_.notify_one();
   };
+  const std::uint64_t steps = this->steps();
+  auto in_run = [steps](std::uint64_t k, std::string reason) {
+    if (reason.empty() && k >= steps) reason = fmt::format("step {} is beyond the run's {} steps", k, steps);
+    return reason;
+  };
+  watches_.reserve(16);  // a listener may look at watches_ while the next reader is created
   measurement_counters_ = watch<idl::JointMeasurement>(
-      &timing_[0], [dt](const idl::JointMeasurement& m) { return check_measurement(m, dt); },
+      &timing_[0], [dt, in_run](const idl::JointMeasurement& m) { return in_run(m.stamp().k(), check_measurement(m, dt)); },
       [this](const idl::JointMeasurement& m) {
         plant_mode_ = static_cast<int>(m.mode());
         alive("plant");
       });
   estimate_counters_ = watch<idl::StateEstimate>(
-      &timing_[1], [dt](const idl::StateEstimate& e) { return check_estimate(e, dt); },
+      &timing_[1], [dt, in_run](const idl::StateEstimate& e) { return in_run(e.stamp().k(), check_estimate(e, dt)); },
       [this, into_step](const idl::StateEstimate& e) {
         alive("estimator");
         into_step(e.stamp().k(), [&e](StepSamples& st) { st.estimate = e; });
       });
   command_counters_ = watch<idl::ActuatorCommand>(
-      &timing_[2], [dt, u_max](const idl::ActuatorCommand& c) { return check_command(c, dt, u_max); },
+      &timing_[2],
+      [dt, u_max, in_run](const idl::ActuatorCommand& c) { return in_run(c.stamp().k(), check_command(c, dt, u_max)); },
       [this, into_step](const idl::ActuatorCommand& c) {
         alive("controller");
         into_step(c.stamp().k(), [&c](StepSamples& st) { st.command = c; });
       });
-  watch<idl::GroundTruth>(&timing_[3], [dt](const idl::GroundTruth& g) { return check_stamp(g.stamp(), dt); },
+  watch<idl::GroundTruth>(&timing_[3],
+                          [dt, in_run](const idl::GroundTruth& g) { return in_run(g.stamp().k(), check_stamp(g.stamp(), dt)); },
                           [into_step](const idl::GroundTruth& g) {
                             into_step(g.stamp().k(), [&g](StepSamples& st) { st.truth = g; });
                           });
@@ -186,6 +195,14 @@ void SupervisorService::activate() {
   // Alarms that were open when the last supervisor stopped: published again.
   const auto restored = safety_->restored();
   publish(std::vector<cs::AlarmTransition>(restored.begin(), restored.end()));
+  // A hold-causing alarm still open from before the restart: the HOLD may never
+  // have gone out. Holding again is the safe side (the plant ignores a second one).
+  const auto open_holds = hold_alarms();
+  if (!open_holds.empty() && !hold_sent_) {
+    hold_sent_ = true;
+    command_plant(idl::SAFETY_ACTION_HOLD, open_holds.front()->id,
+                  "restored after a supervisor restart: " + std::string(open_holds.front()->message.view()), "");
+  }
 }
 
 std::vector<std::string> SupervisorService::unmatched() const {
@@ -221,10 +238,17 @@ std::vector<double> SupervisorService::heartbeat_times(double t_s, std::int64_t 
     if (it == seen_.end()) continue;
     const ServiceSeen& seen = it->second;
     const bool done = seen.state == idl::SERVICE_STATE_FINISHED || seen.state == idl::SERVICE_STATE_STOPPED;
-    if (seen.last_beat_ns == 0) continue;  // never announced itself
+    if (seen.last_alive_ns() == 0) continue;  // never heard of
     times[i] = done ? t_s : t_s - static_cast<double>(now_ns - seen.last_alive_ns()) * 1e-9;
   }
   return times;
+}
+
+bool SupervisorService::controller_commanding(std::int64_t now_ns) const {
+  std::lock_guard<std::mutex> lock(seen_mutex_);
+  const auto it = seen_.find("controller");
+  return it != seen_.end() && it->second.last_sample_ns != 0 &&
+         static_cast<double>(now_ns - it->second.last_sample_ns) * 1e-9 <= heartbeat_timeout_s_;
 }
 
 void SupervisorService::alive(const char* service) {
@@ -327,7 +351,8 @@ void SupervisorService::publish(std::span<const cs::AlarmTransition> transitions
     log().log(loud ? spdlog::level::err : spdlog::level::info, "alarm {:08x} {} {} [{} priority, {}]: {}", a.id,
               cs::to_string(tr.what), cs::to_string(a.code), cs::to_string(a.priority), cs::to_string(a.state),
               a.message.view());
-    if (tr.what == cs::TransitionKind::kRaised || tr.what == cs::TransitionKind::kRestored)
+    if ((tr.what == cs::TransitionKind::kRaised || tr.what == cs::TransitionKind::kRestored) &&
+        raised_json_.size() < kMaxReportedAlarms)
       raised_json_.push_back(fmt::format(
           "{{\"t_s\": {}, \"event\": \"{}\", \"id\": \"{:08x}\", \"code\": \"{}\", \"channel\": \"{}\", "
           "\"priority\": \"{}\", \"onset_s\": {}}}",
@@ -355,7 +380,8 @@ void SupervisorService::command_plant(idl::SafetyAction action, cs::AlarmId caus
   sc.alarm_id(cause);
   sc.operator_id(operator_id.substr(0, 64));
   sc.reason(reason.substr(0, 256));
-  services::publish(safety_writer_, sc, log());
+  const bool sent = services::publish(safety_writer_, sc, log());
+  if (action == idl::SAFETY_ACTION_HOLD && !sent) hold_sent_ = false;  // retried on the next hold alarm raise
   if (action == idl::SAFETY_ACTION_HOLD) ++holds_sent_;
   if (action == idl::SAFETY_ACTION_RESUME) ++resumes_sent_;
   log().warn("safety command {} (alarm {:08x}{}): {}",
@@ -402,6 +428,14 @@ void SupervisorService::handle_request(const idl::AlarmAck& r) {
       } else if (!hold_sent_ && plant_mode_.load() == idl::PLANT_MODE_RUN) {
         ++requests_refused_;
         command_plant(idl::SAFETY_ACTION_NONE, 0, "RESUME refused: the plant is not held", who);
+      } else if (!controller_commanding(monotonic_ns())) {
+        // The plant may have held itself on a missed command deadline before any
+        // alarm: resuming is only sound if the controller is commanding again.
+        ++requests_refused_;
+        command_plant(idl::SAFETY_ACTION_NONE, 0,
+                      fmt::format("RESUME refused: no ActuatorCommand from the controller in the last {:g} s",
+                                  heartbeat_timeout_s_),
+                      who);
       } else {
         hold_sent_ = false;
         command_plant(idl::SAFETY_ACTION_RESUME, 0, "resumed by the operator", who);
@@ -479,7 +513,7 @@ std::string SupervisorService::report_json() const {
       "  \"safety\": {{\"steps_processed\": {}, \"steps_late\": {}, \"alarm_samples\": {}, \"holds_sent\": {}, "
       "\"resumes_sent\": {}, \"requests_refused\": {}, \"journal\": \"{}\", \"journal_ok\": {}}},\n"
       "  \"alarms\": [{}]\n}}\n",
-      heartbeat_timeouts_, timing_policy().deadline ? "true" : "false", steps_processed_, steps_late_,
+      heartbeat_timeouts_, timing_policy().deadline ? "true" : "false", steps_processed_, steps_late_.load(),
       alarms_published_, holds_sent_, resumes_sent_, requests_refused_, journal_file_,
       safety_->journal_ok() ? "true" : "false", fmt::join(raised_json_, ",\n    "));
   return out;

@@ -23,7 +23,9 @@
 // it journals and sends SafetyCommand HOLD (once per hold). Operator requests come
 // on ptsurg/alarm_ack: ACKNOWLEDGE an alarm, PAUSE_AUDIO, RESUME. RESUME is sent
 // to the plant only when every alarm that calls for a hold is acknowledged and its
-// condition is gone; otherwise a SafetyCommand NONE says why it was refused.
+// condition is gone, the plant is held, and the controller is commanding again;
+// otherwise a SafetyCommand NONE says why it was refused. A restarted supervisor
+// with a hold-causing alarm still open sends HOLD again.
 //
 // On start it reloads the journal's open alarms (latched: core/safety/alarm_model.hpp)
 // and publishes them again. A journal that cannot be opened or written raises the
@@ -117,6 +119,8 @@ class SupervisorService : public Service {
   std::vector<double> heartbeat_times(double t_s, std::int64_t now_ns);
   /// A loop sample from `service` arrived (listener threads).
   void alive(const char* service);
+  /// ActuatorCommand samples arrived within the service timeout.
+  bool controller_commanding(std::int64_t now_ns) const;
 
   std::string report_file_;
   std::string journal_file_ = "ptsurg-alarms.sqlite";
@@ -142,8 +146,8 @@ class SupervisorService : public Service {
   std::deque<idl::AlarmAck> requests_;
   std::atomic<int> plant_mode_{idl::PLANT_MODE_RUN};
 
+  std::optional<std::uint64_t> last_k_;  ///< last step processed (under inbox_mutex_)
   // run thread only
-  std::optional<std::uint64_t> last_k_;
   double t_s_ = 0.0;
   std::int64_t last_step_ns_ = 0;
   std::vector<double> events_;  ///< the scenario's reference events
@@ -152,7 +156,8 @@ class SupervisorService : public Service {
   bool hold_sent_ = false;
   std::vector<std::string> raised_json_;  ///< the report's "alarms": every raise, in order
   std::uint64_t current_k_ = 0;  ///< step of the samples being processed
-  std::uint64_t steps_processed_ = 0, steps_late_ = 0, alarms_published_ = 0;
+  std::atomic<std::uint64_t> steps_late_{0};  ///< listener threads
+  std::uint64_t steps_processed_ = 0, alarms_published_ = 0;
   std::uint64_t holds_sent_ = 0, resumes_sent_ = 0, requests_refused_ = 0;
 };
 
