@@ -63,6 +63,7 @@ class TestConsole {
         topics::kJointMeasurement, log_, nullptr, [this](const idl::JointMeasurement& m, const ptsurg::services::dds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(mutex_);
           last_k_ = m.stamp().k();
+          mode_ = m.mode();
           if (m.mode() != idl::PLANT_MODE_RUN && hold_ns_ == 0) {
             hold_ns_ = monotonic_ns();
             hold_mode_ = m.mode();
@@ -83,6 +84,10 @@ class TestConsole {
   std::uint64_t last_k() {
     std::lock_guard<std::mutex> lock(mutex_);
     return last_k_;
+  }
+  idl::PlantMode mode() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return mode_;
   }
   std::int64_t hold_ns() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -125,6 +130,7 @@ class TestConsole {
   std::uint64_t last_k_ = 0;
   std::int64_t hold_ns_ = 0;
   idl::PlantMode hold_mode_ = idl::PLANT_MODE_RUN;
+  idl::PlantMode mode_ = idl::PLANT_MODE_RUN;
 };
 
 inline bool is(const idl::Alarm& a, const std::string& code, const std::string& channel) {

@@ -1,11 +1,15 @@
 // A killed controller, realtime at 1 kHz over real DDS: a high-priority "controller
 // lost" alarm and the plant in HOLD within 3 heartbeat periods of the kill; RESUME
 // is refused while the controller is still lost, even once the alarm is
-// acknowledged. Measures wall time: runs alone (SERIAL).
+// acknowledged; with a new controller and every hold alarm acknowledged, RESUME
+// reaches the plant and it runs on the controller again. Measures wall time: runs
+// alone (SERIAL).
 
 #include "tests/dds/supervisor_fixture.hpp"
 
 #include <signal.h>
+
+#include <set>
 
 using namespace ptsurg::testing;
 
@@ -13,7 +17,7 @@ TEST_CASE("a killed controller: 'controller lost' at high priority and the plant
           "[dds][supervisor][realtime]") {
   TempDir tmp;
   TestConsole console(132, "console_kill");
-  Services svc(132, ptsurg::testing::kStepScenario, {"sim.duration_s=4"}, ClockMode::kRealtime, tmp.path);
+  Services svc(132, ptsurg::testing::kStepScenario, {"sim.duration_s=20"}, ClockMode::kRealtime, tmp.path);
   svc.start_all();
   // Let the loop run 1 s of its 4, then kill the controller.
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(40);
@@ -54,15 +58,58 @@ TEST_CASE("a killed controller: 'controller lost' at high priority and the plant
       },
       5.0);
   CHECK(acked);
+  // The supervisor's answer to the operator's n-th request.
+  auto answer = [&](std::size_t n) {
+    std::optional<idl::SafetyCommand> a;
+    for (int i = 0; i < 500 && !a; ++i) {
+      std::size_t seen = 0;
+      for (const auto& [c, at] : console.commands())
+        if (c.operator_id().to_string() == "surgeon-test" && ++seen == n) a = c;
+      if (!a) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return a;
+  };
   console.request(idl::OPERATOR_REQUEST_RESUME, 0);
-  std::optional<idl::SafetyCommand> answer;
-  for (int i = 0; i < 500 && !answer; ++i) {
-    for (const auto& [c, at] : console.commands())
-      if (c.operator_id().to_string() == "surgeon-test") answer = c;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const auto refused = answer(1);
+  REQUIRE(refused);
+  CHECK(refused->action() == idl::SAFETY_ACTION_NONE);
+  CHECK_THAT(refused->reason().to_string(), Catch::Contains("still present"));
+  CHECK(console.mode() != idl::PLANT_MODE_RUN);
+
+  // A new controller: the conditions end (the delay violations only once the dead
+  // controller's participant lease has expired, 5 s). With every hold alarm
+  // acknowledged and cleared, RESUME reaches the plant and it runs on the
+  // controller again.
+  svc.start("controller");
+  auto hold_kind = [](const idl::Alarm& a) {
+    return a.code_name().to_string() == "service_lost" || a.code_name().to_string() == "delay_bound_repeated";
+  };
+  auto latest = [&] {
+    std::map<std::uint32_t, idl::Alarm> last;
+    for (const auto& s : console.alarms()) last[s.alarm.alarm_id()] = s.alarm;
+    return last;
+  };
+  std::set<std::uint32_t> ack_sent;
+  bool all_clear = false;
+  for (int i = 0; i < 300 && !all_clear; ++i) {
+    all_clear = true;
+    for (const auto& [id, a] : latest()) {
+      if (!hold_kind(a) || a.state() == idl::ALARM_STATE_CLEARED) continue;
+      all_clear = false;
+      if (a.state() != idl::ALARM_STATE_ACKNOWLEDGED && ack_sent.insert(id).second)
+        console.request(idl::OPERATOR_REQUEST_ACKNOWLEDGE, id);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  REQUIRE(answer);
-  CHECK(answer->action() == idl::SAFETY_ACTION_NONE);
-  CHECK_THAT(answer->reason().to_string(), Catch::Contains("still present"));
+  INFO("new controller: " << svc.log_tail("controller"));
+  REQUIRE(all_clear);
+  console.request(idl::OPERATOR_REQUEST_RESUME, 0);
+  const auto resumed = answer(2);
+  REQUIRE(resumed);
+  INFO("answer: " << resumed->reason().to_string());
+  CHECK(resumed->action() == idl::SAFETY_ACTION_RESUME);
+  for (int i = 0; i < 200 && console.mode() != idl::PLANT_MODE_RUN; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  CHECK(console.mode() == idl::PLANT_MODE_RUN);
 }
 
