@@ -101,6 +101,7 @@ void PlantService::activate() {
         if (sc.action() == idl::SAFETY_ACTION_NONE) return;
         std::lock_guard<std::mutex> lock(safety_mutex_);
         pending_safety_.push_back(sc);
+        safety_pending_.store(true, std::memory_order_release);
       });
   participant().reader<idl::SafetyCommand>(safety_listener_.get());
 
@@ -217,10 +218,12 @@ void PlantService::wait_for_required_services() {
 }
 
 void PlantService::apply_safety_commands(std::uint64_t k) {
+  if (!safety_pending_.load(std::memory_order_acquire)) return;  // the step's usual case: no lock
   std::vector<idl::SafetyCommand> commands;
   {
     std::lock_guard<std::mutex> lock(safety_mutex_);
     commands.swap(pending_safety_);
+    safety_pending_.store(false, std::memory_order_relaxed);
   }
   for (const auto& sc : commands) {
     const std::string who = sc.operator_id().size() > 0 ? sc.operator_id().to_string() : "supervisor";

@@ -110,6 +110,7 @@ class PlantService : public Service {
 
   std::mutex safety_mutex_;
   std::vector<idl::SafetyCommand> pending_safety_;  ///< from the listener, applied by the step loop
+  std::atomic<bool> safety_pending_{false};         ///< pending_safety_ is not empty
   idl::PlantMode mode_ = idl::PLANT_MODE_RUN;       ///< step loop only
   std::unique_ptr<core::safety::HoldLaw> hold_law_;
   core::Vec2 last_y_ = core::Vec2::Zero();          ///< the measurement of the current step

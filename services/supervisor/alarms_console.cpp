@@ -226,12 +226,16 @@ class RawKeys {
   termios saved_{};
 };
 
+/// Waits for the supervisor; false, with the error line, if it is not there.
+bool supervisor_found(Console& c, const ConsoleOptions& o) {
+  if (c.wait_for_supervisor()) return true;
+  std::fprintf(stderr, "ptsurg: error: no supervisor on domain %d within %g s\n", o.transport.domain_id, o.timeout_s);
+  return false;
+}
+
 int live(Console& c, const ConsoleOptions& o) {
   const bool tty = ::isatty(STDOUT_FILENO) == 1;
-  if (o.once && !c.wait_for_supervisor()) {
-    std::fprintf(stderr, "ptsurg: error: no supervisor on domain %d within %g s\n", o.transport.domain_id, o.timeout_s);
-    return 1;
-  }
+  if (o.once && !supervisor_found(c, o)) return 1;
   if (o.once) {
     const auto open = c.open_alarms();
     std::fputs(fmt::format("plant: {}; {} open alarm(s)\n", c.plant(), open.size()).c_str(), stdout);
@@ -296,10 +300,7 @@ int live(Console& c, const ConsoleOptions& o) {
 }
 
 int acknowledge(Console& c, const ConsoleOptions& o, std::uint32_t id) {
-  if (!c.wait_for_supervisor()) {
-    std::fprintf(stderr, "ptsurg: error: no supervisor on domain %d within %g s\n", o.transport.domain_id, o.timeout_s);
-    return 1;
-  }
+  if (!supervisor_found(c, o)) return 1;
   {
     std::lock_guard<std::mutex> lock(c.mutex_);
     const auto it = c.alarms_.find(id);
@@ -330,10 +331,7 @@ int acknowledge(Console& c, const ConsoleOptions& o, std::uint32_t id) {
 }
 
 int resume(Console& c, const ConsoleOptions& o) {
-  if (!c.wait_for_supervisor()) {
-    std::fprintf(stderr, "ptsurg: error: no supervisor on domain %d within %g s\n", o.transport.domain_id, o.timeout_s);
-    return 1;
-  }
+  if (!supervisor_found(c, o)) return 1;
   // The answer is a SafetyCommand for this operator written after the request
   // (transient-local history may still bring older ones; 0.5 s of clock slack).
   const std::int64_t sent_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -405,11 +403,7 @@ int run_console(ConsoleOptions o) {
   if (o.action == "ack") return acknowledge(c, o, id);
   if (o.action == "resume") return resume(c, o);
   if (o.action == "pause-audio") {
-    if (!c.wait_for_supervisor()) {
-      std::fprintf(stderr, "ptsurg: error: no supervisor on domain %d within %g s\n", o.transport.domain_id,
-                   o.timeout_s);
-      return 1;
-    }
+    if (!supervisor_found(c, o)) return 1;
     c.send(idl::OPERATOR_REQUEST_PAUSE_AUDIO, 0);
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     std::printf("audio pause requested\n");

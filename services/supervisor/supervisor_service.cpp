@@ -179,11 +179,9 @@ void SupervisorService::activate() {
     if (seen.state != hb.state() || seen.last_beat_ns == 0)
       log().info("{}: {}{}", hb.service().to_string(), to_string(hb.state()),
                  hb.detail().size() > 0 ? " (" + hb.detail().to_string() + ")" : "");
-    if (seen.stale_reported) log().info("{}: heartbeat back", hb.service().to_string());
     seen.state = hb.state();
     seen.last_beat_ns = monotonic_ns();
     seen.last_k = hb.stamp().k();
-    seen.stale_reported = false;
     if (hb.service().to_string() == "plant" &&
         (hb.state() == idl::SERVICE_STATE_FINISHED || hb.state() == idl::SERVICE_STATE_STOPPED ||
          hb.state() == idl::SERVICE_STATE_FAULT) &&
@@ -193,8 +191,7 @@ void SupervisorService::activate() {
   });
 
   // Alarms that were open when the last supervisor stopped: published again.
-  const auto restored = safety_->restored();
-  publish(std::vector<cs::AlarmTransition>(restored.begin(), restored.end()));
+  publish(safety_->restored());
   // A hold-causing alarm still open from before the restart: the HOLD may never
   // have gone out. Holding again is the safe side (the plant ignores a second one).
   const auto open_holds = hold_alarms();
@@ -211,21 +208,6 @@ std::vector<std::string> SupervisorService::unmatched() const {
   // missing one is what its alarms are for. Late-matched loop readers still get
   // the samples (transient-local, 1 s of history).
   return {};
-}
-
-void SupervisorService::check_heartbeats(std::int64_t now_ns) {
-  std::lock_guard<std::mutex> lock(seen_mutex_);
-  for (auto& [name, s] : seen_) {
-    const bool done = s.state == idl::SERVICE_STATE_FINISHED || s.state == idl::SERVICE_STATE_STOPPED;
-    if (done || s.stale_reported) continue;
-    if (s.last_beat_ns == 0) continue;
-    if (static_cast<double>(now_ns - s.last_alive_ns()) * 1e-9 > heartbeat_timeout_s_) {
-      s.stale_reported = true;
-      ++heartbeat_timeouts_;
-      log().error("{}: no heartbeat for {:g} s (last state {}, step {})", name, heartbeat_timeout_s_,
-                  to_string(s.state), s.last_k);
-    }
-  }
 }
 
 std::vector<double> SupervisorService::heartbeat_times(double t_s, std::int64_t now_ns) {
@@ -307,20 +289,9 @@ void SupervisorService::process_step(std::uint64_t k, const StepSamples& st, std
   }
   in.reference_step = in.reference_step || operator_step;
   in.timebase_restart = k == 0;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  const cs::TopicHealth health[] = {
-      {st.truth ? to_vec(st.truth->h_s()).maxCoeff() : nan, measurement_counters_->deadline_missed.load(),
-       measurement_counters_->rejected.load()},
-      {st.truth ? to_vec(st.truth->tau_s()).maxCoeff() : nan, command_counters_->deadline_missed.load(),
-       command_counters_->rejected.load()},
-      {nan, estimate_counters_->deadline_missed.load(), estimate_counters_->rejected.load()}};
-  in.topics = health;
-  const std::vector<double> beats = heartbeat_times(t, now_ns);
-  in.heartbeat_s = beats;
   t_s_ = std::max(t_s_, t);
   current_k_ = k;
-  const auto tr = safety_->step(in, t_s_);
-  publish(std::vector<cs::AlarmTransition>(tr.begin(), tr.end()));
+  step_supervisor(in, st.truth ? &*st.truth : nullptr, now_ns);
   ++steps_processed_;
   last_step_ns_ = now_ns;
 }
@@ -329,24 +300,35 @@ void SupervisorService::tick(std::int64_t now_ns) {
   if (now_ns - last_step_ns_ < kTickNs) return;
   last_step_ns_ = now_ns;
   cs::SupervisorInput in;
+  step_supervisor(in, nullptr, now_ns);
+}
+
+void SupervisorService::step_supervisor(cs::SupervisorInput& in, const idl::GroundTruth* truth, std::int64_t now_ns) {
+  // Topic health in SupervisorSetup::topics order (core::sim::supervisor_setup): the
+  // sample age is the simulated delay of this step, if GroundTruth says it.
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const cs::TopicHealth health[] = {
-      {nan, measurement_counters_->deadline_missed.load(), measurement_counters_->rejected.load()},
-      {nan, command_counters_->deadline_missed.load(), command_counters_->rejected.load()},
+      {truth ? to_vec(truth->h_s()).maxCoeff() : nan, measurement_counters_->deadline_missed.load(),
+       measurement_counters_->rejected.load()},
+      {truth ? to_vec(truth->tau_s()).maxCoeff() : nan, command_counters_->deadline_missed.load(),
+       command_counters_->rejected.load()},
       {nan, estimate_counters_->deadline_missed.load(), estimate_counters_->rejected.load()}};
   in.topics = health;
   const std::vector<double> beats = heartbeat_times(t_s_, now_ns);
   in.heartbeat_s = beats;
-  const auto tr = safety_->step(in, t_s_);
-  publish(std::vector<cs::AlarmTransition>(tr.begin(), tr.end()));
+  publish(safety_->step(in, t_s_));
 }
 
 void SupervisorService::publish(std::span<const cs::AlarmTransition> transitions) {
-  for (const cs::AlarmTransition& tr : transitions) {
+  // A copy: a HOLD below journals a command, which reuses the supervisor's
+  // transition buffer that `transitions` may point into.
+  const std::vector<cs::AlarmTransition> batch(transitions.begin(), transitions.end());
+  for (const cs::AlarmTransition& tr : batch) {
     const cs::Alarm& a = tr.alarm;
     idl::Alarm sample = to_sample(tr, current_k_);
     services::publish(alarm_writer_, sample, log());
     ++alarms_published_;
+    if (tr.what == cs::TransitionKind::kRaised && a.code == cs::ConditionCode::kServiceLost) ++heartbeat_timeouts_;
     const bool loud = a.priority == cs::Priority::kHigh && tr.what == cs::TransitionKind::kRaised;
     log().log(loud ? spdlog::level::err : spdlog::level::info, "alarm {:08x} {} {} [{} priority, {}]: {}", a.id,
               cs::to_string(tr.what), cs::to_string(a.code), cs::to_string(a.priority), cs::to_string(a.state),
@@ -367,11 +349,9 @@ void SupervisorService::publish(std::span<const cs::AlarmTransition> transitions
 
 void SupervisorService::command_plant(idl::SafetyAction action, cs::AlarmId cause, const std::string& reason,
                                       const std::string& operator_id) {
-  std::vector<cs::AlarmTransition> journal_failure;
-  if (action != idl::SAFETY_ACTION_NONE) {
-    const auto tr = safety_->command(to_journal(action), cause, t_s_, reason, operator_id);
-    journal_failure.assign(tr.begin(), tr.end());
-  }
+  std::span<const cs::AlarmTransition> journal_failure;
+  if (action != idl::SAFETY_ACTION_NONE)
+    journal_failure = safety_->command(to_journal(action), cause, t_s_, reason, operator_id);
   idl::SafetyCommand sc;
   sc.stamp().k(current_k_);
   sc.stamp().t_s(t_s_);
@@ -406,12 +386,12 @@ void SupervisorService::handle_request(const idl::AlarmAck& r) {
     case idl::OPERATOR_REQUEST_ACKNOWLEDGE: {
       const auto tr = safety_->acknowledge(r.alarm_id(), t_s_, who);
       if (tr.empty()) log().warn("{}: acknowledge {:08x}: no open alarm with this id", who, r.alarm_id());
-      publish(std::vector<cs::AlarmTransition>(tr.begin(), tr.end()));
+      publish(tr);
       break;
     }
     case idl::OPERATOR_REQUEST_PAUSE_AUDIO: {
       const auto tr = safety_->pause_audio(t_s_, who);
-      publish(std::vector<cs::AlarmTransition>(tr.begin(), tr.end()));
+      publish(tr);
       break;
     }
     case idl::OPERATOR_REQUEST_RESUME: {
@@ -465,7 +445,6 @@ void SupervisorService::run() {
     process_ready_steps(now);
     drain_requests();
     tick(now);
-    check_heartbeats(now);
   }
   // Let the last samples of the other topics arrive, and process them.
   for (int i = 0; i < 10 && !stop_requested(); ++i) {

@@ -88,7 +88,6 @@ class SupervisorService : public Service {
     std::int64_t last_sample_ns = 0;  ///< its last loop sample: as good a sign of life as a heartbeat
     std::int64_t last_alive_ns() const { return std::max(last_beat_ns, last_sample_ns); }
     std::uint64_t last_k = 0;
-    bool stale_reported = false;
   };
   /// The samples of one loop step, as they arrive.
   struct StepSamples {
@@ -104,12 +103,13 @@ class SupervisorService : public Service {
   std::string report_json() const;
   static std::uint64_t deadline_missed(const Watch& w);
   void snapshot_at_finish();
-  void check_heartbeats(std::int64_t now_ns);
 
   // ---- the safety supervisor (run thread) ----
   void process_ready_steps(std::int64_t now_ns);
   void process_step(std::uint64_t k, const StepSamples& s, std::int64_t now_ns);
   void tick(std::int64_t now_ns);
+  /// Completes `in` with the topic health and heartbeats, steps at t_s_, publishes.
+  void step_supervisor(core::safety::SupervisorInput& in, const idl::GroundTruth* truth, std::int64_t now_ns);
   void handle_request(const idl::AlarmAck& request);
   void publish(std::span<const core::safety::AlarmTransition> transitions);
   void command_plant(idl::SafetyAction action, core::safety::AlarmId cause, const std::string& reason,
@@ -129,7 +129,7 @@ class SupervisorService : public Service {
   mutable std::mutex seen_mutex_;
   std::map<std::string, ServiceSeen> seen_;
   std::atomic<bool> plant_done_{false};
-  std::uint64_t heartbeat_timeouts_ = 0;
+  std::uint64_t heartbeat_timeouts_ = 0;  ///< service_lost alarms raised
   double heartbeat_timeout_s_ = 0.3;
 
   std::unique_ptr<journal::JournaledSupervisor> safety_;
