@@ -10,7 +10,7 @@ if(NOT PTSURG_FASTDDSGEN)
   message(FATAL_ERROR "fastddsgen not found: run deploy/install.sh, or configure with -DPTSURG_WITH_DDS=OFF")
 endif()
 
-set(PTSURG_IDL_NAMES stamp measurement estimate command reference ground_truth fault heartbeat alarm safety)
+set(PTSURG_IDL_NAMES stamp measurement estimate command reference ground_truth fault heartbeat alarm safety tap)
 
 set(gen_root ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(gen_dir ${gen_root}/idl)

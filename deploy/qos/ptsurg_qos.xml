@@ -19,6 +19,7 @@
     ptsurg_loop_writer / ptsurg_loop_reader      JointMeasurement, StateEstimate,
         ActuatorCommand, GroundTruth: reliable, transient-local (a reader that
         matches late still gets the first steps), 1 s of history at 1 kHz.
+        Read by the loop's next stage only: the monitors read the taps.
         Tuned for the per-sample cost (docs/performance.md, "The DDS loop"):
         - no piggybacked HEARTBEAT: the history is always full (depth =
           max_samples), and Fast DDS then adds a HEARTBEAT to every DATA, which
@@ -40,8 +41,10 @@
     ptsurg_request_writer / ptsurg_request_reader  AlarmAck (operator requests):
         reliable, VOLATILE, so that a restarted supervisor is never replayed an
         old acknowledgement or RESUME
-    ptsurg_record_reader                         the launcher's recorder: as
-        ptsurg_loop_reader with a deeper history
+    ptsurg_tap_writer / ptsurg_tap_reader        the loop taps (idl/tap.idl:
+        batches of 10 ms of one loop topic, for the supervisor and the recorder):
+        reliable, transient-local, 500 batches (5 s) of history, so that a
+        monitor that falls behind on a loaded host catches up without loss
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -181,17 +184,44 @@
       </qos>
     </data_reader>
 
-    <data_reader profile_name="ptsurg_record_reader">
+    <data_writer profile_name="ptsurg_tap_writer">
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
-          <depth>5000</depth>
+          <depth>500</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>5000</max_samples>
+          <max_samples>500</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>5000</max_samples_per_instance>
-          <allocated_samples>100</allocated_samples>
+          <max_samples_per_instance>500</max_samples_per_instance>
+          <allocated_samples>20</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time>
+        </reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+
+    <data_reader profile_name="ptsurg_tap_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>500</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>500</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>500</max_samples_per_instance>
+          <allocated_samples>20</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>

@@ -31,6 +31,7 @@ const char* writer_profile(EndpointKind k) {
     case EndpointKind::kEvent: return "ptsurg_event_writer";
     case EndpointKind::kAlarm: return "ptsurg_alarm_writer";
     case EndpointKind::kRequest: return "ptsurg_request_writer";
+    case EndpointKind::kTap: return "ptsurg_tap_writer";
   }
   return "";
 }
@@ -42,6 +43,7 @@ const char* reader_profile(EndpointKind k) {
     case EndpointKind::kEvent: return "ptsurg_event_reader";
     case EndpointKind::kAlarm: return "ptsurg_alarm_reader";
     case EndpointKind::kRequest: return "ptsurg_request_reader";
+    case EndpointKind::kTap: return "ptsurg_tap_reader";
   }
   return "";
 }

@@ -22,6 +22,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <spdlog/logger.h>
 
+#include <atomic>
 #include <chrono>
 #include <map>
 #include <memory>
@@ -114,6 +115,19 @@ dds::DataReader* Participant::reader(dds::DataReaderListener* listener, const To
   return make_reader(topic(Tr::name, Tr::type, new typename Tr::PubSubType()), Tr::kind, timing, policy,
                      listener, profile);
 }
+
+/// Follows how many readers a writer has matched (from the middleware's callback),
+/// so that a writer can skip samples nobody reads without asking DDS every step.
+class MatchCounter : public dds::DataWriterListener {
+ public:
+  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& st) override {
+    matched_.store(st.current_count, std::memory_order_relaxed);
+  }
+  bool any() const { return matched_.load(std::memory_order_relaxed) > 0; }
+
+ private:
+  std::atomic<int> matched_{0};
+};
 
 /// Matched readers of a writer / writers of a reader, right now.
 int matched_count(dds::DataWriter* w);

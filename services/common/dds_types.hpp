@@ -15,6 +15,7 @@
 #include "idl/measurementPubSubTypes.h"
 #include "idl/referencePubSubTypes.h"
 #include "idl/safetyPubSubTypes.h"
+#include "idl/tapPubSubTypes.h"
 
 #include <array>
 #include <cmath>
@@ -25,7 +26,8 @@ namespace ptsurg::services {
 ///   kLoop     timed loop topics        kState    last sample per key (heartbeats)
 ///   kEvent    operator / drill events  kAlarm    last sample per alarm id, many ids
 ///   kRequest  operator requests: reliable but VOLATILE, never replayed
-enum class EndpointKind { kLoop, kState, kEvent, kAlarm, kRequest };
+///   kTap      loop taps: batches of loop samples for the monitors (idl/tap.idl)
+enum class EndpointKind { kLoop, kState, kEvent, kAlarm, kRequest, kTap };
 
 template <class T>
 struct TopicTraits;
@@ -49,8 +51,25 @@ PTSURG_TOPIC_TRAITS(Heartbeat, topics::kHeartbeat, EndpointKind::kState);
 PTSURG_TOPIC_TRAITS(Alarm, topics::kAlarm, EndpointKind::kAlarm);
 PTSURG_TOPIC_TRAITS(AlarmAck, topics::kAlarmAck, EndpointKind::kRequest);
 PTSURG_TOPIC_TRAITS(SafetyCommand, topics::kSafetyCommand, EndpointKind::kEvent);
+PTSURG_TOPIC_TRAITS(JointMeasurementTap, topics::kJointMeasurementTap, EndpointKind::kTap);
+PTSURG_TOPIC_TRAITS(StateEstimateTap, topics::kStateEstimateTap, EndpointKind::kTap);
+PTSURG_TOPIC_TRAITS(ActuatorCommandTap, topics::kActuatorCommandTap, EndpointKind::kTap);
+PTSURG_TOPIC_TRAITS(GroundTruthTap, topics::kGroundTruthTap, EndpointKind::kTap);
 
 #undef PTSURG_TOPIC_TRAITS
+
+/// The tap (batch) type of a loop sample type: TapOf<idl::JointMeasurement>::type.
+template <class T>
+struct TapOf;
+template <> struct TapOf<idl::JointMeasurement> { using type = idl::JointMeasurementTap; };
+template <> struct TapOf<idl::StateEstimate> { using type = idl::StateEstimateTap; };
+template <> struct TapOf<idl::ActuatorCommand> { using type = idl::ActuatorCommandTap; };
+template <> struct TapOf<idl::GroundTruth> { using type = idl::GroundTruthTap; };
+
+/// Most samples in one tap (the bound of the sequences in idl/tap.idl).
+inline constexpr std::size_t kTapMaxSamples = 64;
+/// Most reader reports in one tap.
+inline constexpr std::size_t kTapMaxReaders = 4;
 
 // ---------------------------------------------------------------- conversions
 // Doubles go over the wire unchanged, so these are exact.

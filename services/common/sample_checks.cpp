@@ -37,6 +37,7 @@ std::string check_stamp(const idl::StepStamp& s, double dt_s) {
 std::string check_measurement(const idl::JointMeasurement& m, double dt_s) {
   if (auto r = check_stamp(m.stamp(), dt_s); !r.empty()) return r;
   if (auto r = finite("u_applied_nm", m.u_applied_nm()); !r.empty()) return r;
+  if (auto r = finite("u_s_nm", m.u_s_nm()); !r.empty()) return r;
   return angles("y_rad", m.y_rad());
 }
 

@@ -151,8 +151,14 @@ int Service::lifecycle() {
   wait_ready();
   if (!stop_requested()) {
     set_state(idl::SERVICE_STATE_READY);
-    run();
+    try {
+      run();
+    } catch (...) {
+      flush_taps_quietly();  // what was published before the failure still reaches the monitors
+      throw;
+    }
   }
+  flush_taps_quietly();  // before FINISHED: the monitors end on the plant's FINISHED
   const bool stopped = stop_requested();
   set_state(stopped ? idl::SERVICE_STATE_STOPPED : idl::SERVICE_STATE_FINISHED,
             stopped ? "stopped by signal" : "");
@@ -160,6 +166,14 @@ int Service::lifecycle() {
   shutdown();
   log_->info("{}", stopped ? "stopped" : "done");
   return kExitOk;
+}
+
+void Service::flush_taps_quietly() {
+  try {
+    flush_taps();
+  } catch (const std::exception& e) {
+    log_->error("flushing the loop taps: {}", e.what());
+  }
 }
 
 void Service::shutdown() {

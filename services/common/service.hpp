@@ -94,6 +94,9 @@ class Service {
   virtual std::vector<std::string> unmatched() const = 0;
   virtual void run() = 0;
   virtual void deactivate() {}
+  /// Writes the samples still batched in the service's loop taps (loop_tap.hpp);
+  /// called when run() ends, normally or not, before the final state is published.
+  virtual void flush_taps() {}
 
   const std::string& name() const { return name_; }
   spdlog::logger& log() const { return *log_; }
@@ -122,6 +125,7 @@ class Service {
   void wait_ready();
   int lifecycle();
   void shutdown();
+  void flush_taps_quietly();
 
   std::string name_;
   std::shared_ptr<spdlog::logger> log_;

@@ -1,7 +1,8 @@
 #pragma once
 // The buffer between listener callbacks and a service's loop (style.md 9): the
 // callback validates a sample and put()s it under its step index k; the loop
-// waits for the step it needs (lockstep) or takes the newest one (realtime).
+// waits for the step it needs (lockstep) or takes the newest one (realtime) —
+// or, driven from the listener itself (step_driver.hpp), takes it without waiting.
 // Fixed capacity, preallocated: no allocation after construction.
 
 #include <atomic>
@@ -30,6 +31,35 @@ class StepMailbox {
       if (!newest_ || k > *newest_) newest_ = k;
     }
     cv_.notify_all();
+  }
+
+  /// Takes step k if it is there (no wait).
+  bool try_take(std::uint64_t k, T& out) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Slot& s = slots_[k % slots_.size()];
+    if (!s.full || s.k != k) return false;
+    out = s.value;
+    s.full = false;
+    return true;
+  }
+
+  /// Takes the newest step if it is newer than `after` (any step if empty); no wait.
+  bool try_take_newest(std::optional<std::uint64_t> after, T& out, std::uint64_t& k) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!newest_ || (after && *newest_ <= *after)) return false;
+    Slot& s = slots_[*newest_ % slots_.size()];
+    if (!s.full || s.k != *newest_) return false;
+    out = s.value;
+    k = s.k;
+    s.full = false;
+    return true;
+  }
+
+  /// True if step k is there (not taken).
+  bool has(std::uint64_t k) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const Slot& s = slots_[k % slots_.size()];
+    return s.full && s.k == k;
   }
 
   /// Waits until step k is there, `timeout` has passed, or `stop` is set. Takes it.

@@ -70,6 +70,11 @@ std::vector<TopicTiming> loop_timing(const core::sim::Scenario& s, double margin
           ground_truth_timing(s, margin_s)};
 }
 
+TopicTiming tap_timing(const TopicTiming& loop, const std::string& tap_topic, std::size_t every) {
+  if (every == 0) throw std::invalid_argument(fmt::format("{}: a tap batch needs at least 1 step", tap_topic));
+  return topic_timing(tap_topic, static_cast<double>(every) * loop.period_s, loop.delay, loop.margin_s);
+}
+
 std::string describe(const TopicTiming& t) {
   return fmt::format("{}: T_s {:g} ms, delay [{:g}, {:g}] ms, margin {:g} ms -> deadline {:g} ms, lifespan {:g} ms",
                      t.topic, 1e3 * t.period_s, 1e3 * t.delay.min_s, 1e3 * t.delay.max_s,

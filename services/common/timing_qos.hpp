@@ -60,6 +60,12 @@ TopicTiming command_timing(const core::sim::Scenario& s, double margin_s);
 TopicTiming ground_truth_timing(const core::sim::Scenario& s, double margin_s);
 std::vector<TopicTiming> loop_timing(const core::sim::Scenario& s, double margin_s);
 
+/// The timing of a loop topic's tap (idl/tap.idl), whose writer publishes a batch
+/// every `every` periods: period every·T_s, the loop topic's delay bounds and margin,
+/// so deadline = every·T_s + (d_max − d_min) + margin. (A monitor applies the
+/// deadline only: a lifespan would discard batches it has not yet read.)
+TopicTiming tap_timing(const TopicTiming& loop, const std::string& tap_topic, std::size_t every);
+
 /// "ptsurg/joint_measurement: T_s 1 ms, delay [0, 50] ms -> deadline 53 ms, lifespan 52 ms"
 std::string describe(const TopicTiming& t);
 

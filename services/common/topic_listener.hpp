@@ -4,7 +4,10 @@
 // also counts what DDS reports about the topic: matches, requested-deadline
 // misses, lost samples and liveliness changes (read by the supervisor).
 //
-// Validators return an empty string for a good sample, else the reason.
+// Validators return an empty string for a good sample, else the reason: a
+// std::string (an invalid sample) or Verdict::stale(reason) (a valid sample that
+// came too late or out of order: dropped too, but counted apart, since it says
+// something about timing, not about the data).
 
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -22,10 +25,26 @@
 
 namespace ptsurg::services {
 
+/// A validator's answer: accept (empty reason), reject as invalid, or drop as stale.
+struct Verdict {
+  std::string reason;  ///< empty: the sample is good
+  bool is_stale = false;
+  Verdict() = default;
+  Verdict(std::string r) : reason(std::move(r)) {}  // NOLINT: a reason alone is an invalid sample
+  Verdict(const char* r) : reason(r) {}             // NOLINT
+  static Verdict stale(std::string r) {
+    Verdict v(std::move(r));
+    v.is_stale = true;
+    return v;
+  }
+  bool empty() const { return reason.empty(); }
+};
+
 /// What a reader has seen of its topic; every member is updated from DDS threads.
 struct TopicCounters {
   std::atomic<std::uint64_t> samples{0};            ///< valid samples handed on
-  std::atomic<std::uint64_t> rejected{0};           ///< dropped by the validator
+  std::atomic<std::uint64_t> rejected{0};           ///< dropped by the validator as invalid
+  std::atomic<std::uint64_t> stale{0};              ///< dropped by the validator as late / out of order
   std::atomic<std::uint64_t> lost{0};               ///< SampleLostStatus (DDS)
   std::atomic<std::uint64_t> deadline_missed{0};    ///< RequestedDeadlineMissedStatus
   std::atomic<std::uint64_t> liveliness_changes{0}; ///< alive/not-alive transitions of writers
@@ -36,7 +55,7 @@ struct TopicCounters {
 template <class T>
 class TopicListener : public eprosima::fastdds::dds::DataReaderListener {
  public:
-  using Validator = std::function<std::string(const T&, const eprosima::fastdds::dds::SampleInfo&)>;
+  using Validator = std::function<Verdict(const T&, const eprosima::fastdds::dds::SampleInfo&)>;
   using Handler = std::function<void(const T&, const eprosima::fastdds::dds::SampleInfo&)>;
 
   TopicListener(std::string topic, std::shared_ptr<spdlog::logger> log, Validator validate, Handler handle)
@@ -49,19 +68,21 @@ class TopicListener : public eprosima::fastdds::dds::DataReaderListener {
       if (!info.valid_data) continue;  // instance state change (disposed / writer gone)
       // Nothing may escape into the middleware's thread (std::terminate): a sample
       // whose check or handling throws is dropped like an invalid one.
-      std::string reason;
+      Verdict verdict;
       try {
-        reason = validate_ ? validate_(sample_, info) : std::string();
-        if (reason.empty()) {
+        if (validate_) verdict = validate_(sample_, info);
+        if (verdict.empty()) {
           ++counters_.samples;
           if (handle_) handle_(sample_, info);
           continue;
         }
       } catch (const std::exception& e) {
-        reason = std::string("handling it failed: ") + e.what();
+        verdict = Verdict(std::string("handling it failed: ") + e.what());
       }
-      const auto n = ++counters_.rejected;
-      if (n <= 20 || n % 1000 == 0) log_->warn("{}: dropped a sample ({}); {} dropped so far", topic_, reason, n);
+      const auto n = verdict.is_stale ? ++counters_.stale : ++counters_.rejected;
+      if (n <= 20 || n % 1000 == 0)
+        log_->warn("{}: dropped a {} sample ({}); {} dropped so far", topic_, verdict.is_stale ? "stale" : "bad",
+                   verdict.reason, n);
     }
   }
 

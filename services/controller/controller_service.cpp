@@ -23,20 +23,26 @@ void ControllerService::configure() {
 void ControllerService::activate() {
   const TimingPolicy policy = timing_policy();
   const double dt = scenario().sim.dt_s;
+  for (const std::size_t i : {1, 2})
+    log().info("QoS {} ({})", describe(timing_[i]), policy.deadline ? "applied" : "lockstep: logged, not applied");
   command_writer_ = participant().writer<idl::ActuatorCommand>(&timing_[2], policy);
   estimate_listener_ = std::make_unique<TopicListener<idl::StateEstimate>>(
       topics::kStateEstimate, logger(),
       [this, dt](const idl::StateEstimate& e, const dds::SampleInfo&) {
         std::string r = check_estimate(e, dt);
-        if (r.empty() && static_cast<std::int64_t>(e.stamp().k()) <= last_estimate_k_.load())
-          r = fmt::format("out of order: step {} after step {}", e.stamp().k(), last_estimate_k_.load());
-        return r;
+        if (!r.empty()) return Verdict(std::move(r));
+        if (static_cast<std::int64_t>(e.stamp().k()) <= last_estimate_k_.load())
+          return Verdict::stale(fmt::format("out of order: step {} after step {}", e.stamp().k(), last_estimate_k_.load()));
+        return Verdict();
       },
       [this](const idl::StateEstimate& e, const dds::SampleInfo&) {
         last_estimate_k_ = static_cast<std::int64_t>(e.stamp().k());
         estimates_.put(e.stamp().k(), e);
+        driver_.poke();
       });
   estimate_reader_ = participant().reader<idl::StateEstimate>(estimate_listener_.get(), &timing_[1], policy);
+  command_tap_ = std::make_unique<LoopTap<idl::ActuatorCommand>>(participant(), name(), timing_[2], policy, log());
+  command_tap_->report(topics::kStateEstimate, estimate_listener_->counters());
   reference_listener_ = std::make_unique<TopicListener<idl::ReferenceCommand>>(
       topics::kReferenceCommand, logger(),
       [dt](const idl::ReferenceCommand& r, const dds::SampleInfo&) { return check_reference(r, dt); },
@@ -114,38 +120,40 @@ void ControllerService::step(std::uint64_t k, const idl::StateEstimate& e) {
   cmd.theta_dot_hat_rad_s(to_array<2>(c.theta_dot_hat_rad_s));
   cmd.stamp().wall_ns(monotonic_ns());
   publish(command_writer_, cmd, log());
+  command_tap_->add(cmd);
   set_progress(k, t);
   ++steps_done_;
 }
 
-void ControllerService::run() {
-  set_state(idl::SERVICE_STATE_RUNNING);
-  const auto step_timeout = std::chrono::duration<double>(options().step_timeout_s);
-  const auto first_timeout = std::chrono::duration<double>(options().startup_timeout_s);
+void ControllerService::advance() {
+  idl::StateEstimate e;
   if (options().clock == ClockMode::kLockstep) {
-    for (std::uint64_t k = 0; k < steps() && !stop_requested(); ++k) {
-      idl::StateEstimate e;
-      if (!estimates_.wait_take(k, e, k == 0 ? first_timeout : step_timeout, stop_flag())) {
-        if (stop_requested()) return;
-        throw RunError(fmt::format("no state estimate for step {} within {:g} s: is the estimator running?", k,
-                                   k == 0 ? options().startup_timeout_s : options().step_timeout_s));
-      }
-      step(k, e);
+    while (next_k_ < steps() && estimates_.try_take(next_k_, e)) {
+      step(next_k_, e);
+      ++next_k_;
+      driver_.stepped();
     }
     return;
   }
-  std::optional<std::uint64_t> last;
-  while (!stop_requested() && (!last || *last + 1 < steps())) {
-    idl::StateEstimate e;
-    std::uint64_t k = 0;
-    if (!estimates_.wait_newest(last, e, k, last ? step_timeout : first_timeout, stop_flag())) {
-      if (stop_requested()) return;
-      throw RunError(fmt::format("no state estimate after step {} within {:g} s: is the estimator running?",
-                                 last ? static_cast<long long>(*last) : -1LL, options().step_timeout_s));
-    }
-    step(k, e);
-    last = k;
-  }
+  std::uint64_t k = 0;  // realtime: the newest estimate
+  if (!estimates_.try_take_newest(last_k_, e, k)) return;
+  step(k, e);
+  last_k_ = k;
+  next_k_ = k + 1;
+  driver_.stepped();
+}
+
+void ControllerService::run() {
+  set_state(idl::SERVICE_STATE_RUNNING);
+  // The steps run in the listener that delivers the estimate (step_driver.hpp).
+  driver_.start([this] { advance(); });
+  const bool finished = driver_.watch([this] { return next_k_.load() >= steps(); },
+                                      std::chrono::duration<double>(options().startup_timeout_s),
+                                      std::chrono::duration<double>(options().step_timeout_s), stop_flag());
+  driver_.halt();
+  if (finished || stop_requested()) return;
+  throw RunError(fmt::format("no state estimate for step {} within {:g} s: is the estimator running?", next_k_.load(),
+                             driver_.steps() == 0 ? options().startup_timeout_s : options().step_timeout_s));
 }
 
 void ControllerService::deactivate() {

@@ -11,10 +11,13 @@
 //
 // Inputs:  ptsurg/state_estimate, ptsurg/reference_command
 // Outputs: ptsurg/actuator_command (u, u_s, saturation, Δ, ρ, and the r and
-//          estimate the law used)
+//          estimate the law used), and its tap (idl/tap.idl: with the health of the
+//          StateEstimate reader)
 
 #include "core/controller/controller.hpp"
+#include "services/common/loop_tap.hpp"
 #include "services/common/service.hpp"
+#include "services/common/step_driver.hpp"
 #include "services/common/step_mailbox.hpp"
 #include "services/common/topic_listener.hpp"
 
@@ -33,9 +36,14 @@ class ControllerService : public Service {
   std::vector<std::string> unmatched() const override;
   void run() override;
   void deactivate() override;
+  void flush_taps() override {
+    if (command_tap_) command_tap_->flush();
+  }
 
  private:
   void step(std::uint64_t k, const idl::StateEstimate& e);
+  /// Every step whose estimate is in (StepDriver, under its mutex).
+  void advance();
 
   std::unique_ptr<core::controller::Controller> controller_;
   std::string controller_name_;
@@ -45,10 +53,14 @@ class ControllerService : public Service {
   bool first_ = true;
 
   dds::DataWriter* command_writer_ = nullptr;
+  std::unique_ptr<LoopTap<idl::ActuatorCommand>> command_tap_;
   dds::DataReader* estimate_reader_ = nullptr;
   std::unique_ptr<TopicListener<idl::StateEstimate>> estimate_listener_;
   std::unique_ptr<TopicListener<idl::ReferenceCommand>> reference_listener_;
   StepMailbox<idl::StateEstimate> estimates_;
+  StepDriver driver_;
+  std::atomic<std::uint64_t> next_k_{0};  ///< lockstep: the next step to do; realtime: after the last done
+  std::optional<std::uint64_t> last_k_;   ///< realtime: the last step done (driver only)
   std::atomic<std::int64_t> last_estimate_k_{-1};
 
   std::mutex reference_mutex_;

@@ -24,42 +24,33 @@ void EstimatorService::configure() {
 void EstimatorService::activate() {
   const TimingPolicy policy = timing_policy();
   const double dt = scenario().sim.dt_s;
+  for (const std::size_t i : {0, 1})
+    log().info("QoS {} ({})", describe(timing_[i]), policy.deadline ? "applied" : "lockstep: logged, not applied");
   estimate_writer_ = participant().writer<idl::StateEstimate>(&timing_[1], policy);
   measurement_listener_ = std::make_unique<TopicListener<idl::JointMeasurement>>(
       topics::kJointMeasurement, logger(),
       [this, dt](const idl::JointMeasurement& m, const dds::SampleInfo&) {
         std::string r = check_measurement(m, dt);
-        if (r.empty() && static_cast<std::int64_t>(m.stamp().k()) <= last_measurement_k_.load())
-          r = fmt::format("out of order: step {} after step {}", m.stamp().k(), last_measurement_k_.load());
-        return r;
+        if (!r.empty()) return Verdict(std::move(r));
+        if (static_cast<std::int64_t>(m.stamp().k()) <= last_measurement_k_.load())
+          return Verdict::stale(fmt::format("out of order: step {} after step {}", m.stamp().k(), last_measurement_k_.load()));
+        return Verdict();
       },
       [this](const idl::JointMeasurement& m, const dds::SampleInfo&) {
         last_measurement_k_ = static_cast<std::int64_t>(m.stamp().k());
         measurements_.put(m.stamp().k(), m);
+        driver_.poke();
       });
   measurement_reader_ =
       participant().reader<idl::JointMeasurement>(measurement_listener_.get(), &timing_[0], policy);
-  const Vec2 u_max = scenario().channels.u_max_nm;
-  command_listener_ = std::make_unique<TopicListener<idl::ActuatorCommand>>(
-      topics::kActuatorCommand, logger(),
-      [this, dt, u_max](const idl::ActuatorCommand& c, const dds::SampleInfo&) {
-        std::string r = check_command(c, dt, u_max);
-        if (r.empty() && static_cast<std::int64_t>(c.stamp().k()) <= last_command_k_.load())
-          r = fmt::format("out of order: step {} after step {}", c.stamp().k(), last_command_k_.load());
-        return r;
-      },
-      [this](const idl::ActuatorCommand& c, const dds::SampleInfo&) {
-        last_command_k_ = static_cast<std::int64_t>(c.stamp().k());
-        u_s_.put(c.stamp().k(), to_vec(c.u_s_nm()));
-      });
-  command_reader_ = participant().reader<idl::ActuatorCommand>(command_listener_.get(), &timing_[2], policy);
+  estimate_tap_ = std::make_unique<LoopTap<idl::StateEstimate>>(participant(), name(), timing_[1], policy, log());
+  estimate_tap_->report(topics::kJointMeasurement, measurement_listener_->counters());
 }
 
 std::vector<std::string> EstimatorService::unmatched() const {
   std::vector<std::string> missing;
   if (matched_count(measurement_reader_) == 0) missing.emplace_back(topics::kJointMeasurement);
   if (matched_count(estimate_writer_) == 0) missing.emplace_back(topics::kStateEstimate);
-  if (matched_count(command_reader_) == 0) missing.emplace_back(topics::kActuatorCommand);
   return missing;
 }
 
@@ -84,62 +75,53 @@ void EstimatorService::step(std::uint64_t k, const idl::JointMeasurement& m, con
   first_ = false;
   e.stamp().wall_ns(monotonic_ns());
   publish(estimate_writer_, e, log());
+  estimate_tap_->add(e);
   set_progress(k, t);
   ++steps_done_;
 }
 
-void EstimatorService::run() {
-  set_state(idl::SERVICE_STATE_RUNNING);
+void EstimatorService::advance() {
   const double dt = scenario().sim.dt_s;
-  const auto step_timeout = std::chrono::duration<double>(options().step_timeout_s);
-  const auto first_timeout = std::chrono::duration<double>(options().startup_timeout_s);
+  // The observer's input u_{k−1} comes with measurement k: the command the plant
+  // took for step k − 1 (u_s), or the signal its actuator applied (u_τ).
+  auto input = [this](const idl::JointMeasurement& m) {
+    return to_vec(observer_applied_ ? m.u_applied_nm() : m.u_s_nm());
+  };
+  idl::JointMeasurement m;
   if (options().clock == ClockMode::kLockstep) {
-    for (std::uint64_t k = 0; k < steps() && !stop_requested(); ++k) {
-      idl::JointMeasurement m;
-      if (!measurements_.wait_take(k, m, k == 0 ? first_timeout : step_timeout, stop_flag())) {
-        if (stop_requested()) return;
-        throw RunError(fmt::format("no measurement for step {} within {:g} s: is the plant running?", k,
-                                   k == 0 ? options().startup_timeout_s : options().step_timeout_s));
-      }
-      Vec2 u_s_prev = observer_applied_ ? to_vec(m.u_applied_nm()) : Vec2::Zero();
-      if (k > 0 && use_observer_ && !observer_applied_ &&
-          !u_s_.wait_take(k - 1, u_s_prev, step_timeout, stop_flag())) {
-        if (stop_requested()) return;
-        throw RunError(fmt::format("no command for step {} within {:g} s: is the controller running?", k - 1,
-                                   options().step_timeout_s));
-      }
-      step(k, m, u_s_prev, dt);
+    while (next_k_ < steps() && measurements_.try_take(next_k_, m)) {
+      step(next_k_, m, input(m), dt);
+      ++next_k_;
+      driver_.stepped();
     }
     return;
   }
-  // realtime: the newest measurement, with the newest command seen so far.
-  std::optional<std::uint64_t> last;
-  while (!stop_requested() && (!last || *last + 1 < steps())) {
-    idl::JointMeasurement m;
-    std::uint64_t k = 0;
-    if (!measurements_.wait_newest(last, m, k, last ? step_timeout : first_timeout, stop_flag())) {
-      if (stop_requested()) return;
-      throw RunError(fmt::format("no measurement after step {} within {:g} s: is the plant running?",
-                                 last ? static_cast<long long>(*last) : -1LL, options().step_timeout_s));
-    }
-    Vec2 u_s_prev = Vec2::Zero();
-    std::uint64_t kc = 0;
-    if (observer_applied_)
-      u_s_prev = to_vec(m.u_applied_nm());
-    else
-      u_s_.peek_newest(u_s_prev, kc);
-    const double step_dt = last ? static_cast<double>(k - *last) * dt : 0.0;
-    step(k, m, u_s_prev, step_dt);
-    last = k;
-  }
+  std::uint64_t k = 0;  // realtime: the newest measurement
+  if (!measurements_.try_take_newest(last_k_, m, k)) return;
+  const double step_dt = last_k_ ? static_cast<double>(k - *last_k_) * dt : 0.0;
+  step(k, m, input(m), step_dt);
+  last_k_ = k;
+  next_k_ = k + 1;
+  driver_.stepped();
+}
+
+void EstimatorService::run() {
+  set_state(idl::SERVICE_STATE_RUNNING);
+  // The steps run in the listener that delivers the measurement (step_driver.hpp).
+  driver_.start([this] { advance(); });
+  const bool finished = driver_.watch([this] { return next_k_.load() >= steps(); },
+                                      std::chrono::duration<double>(options().startup_timeout_s),
+                                      std::chrono::duration<double>(options().step_timeout_s), stop_flag());
+  driver_.halt();
+  if (finished || stop_requested()) return;
+  throw RunError(fmt::format("no measurement for step {} within {:g} s: is the plant running?", next_k_.load(),
+                             driver_.steps() == 0 ? options().startup_timeout_s : options().step_timeout_s));
 }
 
 void EstimatorService::deactivate() {
-  log().info("{} estimates published; measurements {} taken, {} dropped; commands {} taken, {} dropped",
-             steps_done_, measurement_listener_ ? measurement_listener_->counters().samples.load() : 0,
-             measurement_listener_ ? measurement_listener_->counters().rejected.load() : 0,
-             command_listener_ ? command_listener_->counters().samples.load() : 0,
-             command_listener_ ? command_listener_->counters().rejected.load() : 0);
+  const TopicCounters* c = measurement_listener_ ? &measurement_listener_->counters() : nullptr;
+  log().info("{} estimates published; measurements {} taken, {} rejected, {} stale", steps_done_,
+             c ? c->samples.load() : 0, c ? c->rejected.load() : 0, c ? c->stale.load() : 0);
 }
 
 int estimator_main(int argc, char** argv) {

@@ -3,17 +3,21 @@
 //
 // Per step k, as core/sim/simulator.cpp step 2:
 //   ξ̂_k = observer.step({t_k, y_k, u_s,k−1}, k == 0 ? 0 : dt)       (reset at the first step)
-// with y_k from JointMeasurement k and u_s,k−1 from ActuatorCommand k−1 (0 at k = 0),
-// or, with observer.input = applied, the u_τ(t_{k−1}) the plant reports with y_k.
-// Lockstep waits for both; realtime takes the newest measurement and the newest
-// command received so far. Controllers without an observer (smc, pid) get the
-// measurement passed through (observer_active = false).
+// with y_k and u_s,k−1 from JointMeasurement k: the plant reports with each
+// measurement the command it took for the step before (u_s of ActuatorCommand
+// k−1, 0 at k = 0), or, with observer.input = applied, the u_τ(t_{k−1}) its
+// actuator applied. Lockstep steps every measurement in order; realtime takes the
+// newest. The step runs in the measurement's listener (step_driver.hpp).
+// Controllers without an observer (smc, pid) get the measurement passed through
+// (observer_active = false).
 //
-// Inputs:  ptsurg/joint_measurement (y), ptsurg/actuator_command (u_s)
-// Outputs: ptsurg/state_estimate
+// Inputs:  ptsurg/joint_measurement (y, u_s or u_τ)
+// Outputs: ptsurg/state_estimate and its tap (idl/tap.idl: with the measurement reader's health)
 
 #include "core/observer/pt_observer.hpp"
+#include "services/common/loop_tap.hpp"
 #include "services/common/service.hpp"
+#include "services/common/step_driver.hpp"
 #include "services/common/step_mailbox.hpp"
 #include "services/common/topic_listener.hpp"
 
@@ -32,9 +36,14 @@ class EstimatorService : public Service {
   std::vector<std::string> unmatched() const override;
   void run() override;
   void deactivate() override;
+  void flush_taps() override {
+    if (estimate_tap_) estimate_tap_->flush();
+  }
 
  private:
   void step(std::uint64_t k, const idl::JointMeasurement& m, const core::Vec2& u_s_prev, double dt);
+  /// Every step whose inputs are in (StepDriver, under its mutex).
+  void advance();
 
   bool use_observer_ = false;
   bool observer_applied_ = false;  ///< observer.input = applied: u_τ from the measurement
@@ -43,14 +52,14 @@ class EstimatorService : public Service {
   bool first_ = true;
 
   dds::DataWriter* estimate_writer_ = nullptr;
+  std::unique_ptr<LoopTap<idl::StateEstimate>> estimate_tap_;
   dds::DataReader* measurement_reader_ = nullptr;
-  dds::DataReader* command_reader_ = nullptr;
   std::unique_ptr<TopicListener<idl::JointMeasurement>> measurement_listener_;
-  std::unique_ptr<TopicListener<idl::ActuatorCommand>> command_listener_;
   StepMailbox<idl::JointMeasurement> measurements_;
-  StepMailbox<core::Vec2> u_s_;
+  StepDriver driver_;
+  std::atomic<std::uint64_t> next_k_{0};     ///< lockstep: the next step to do; realtime: after the last done
+  std::optional<std::uint64_t> last_k_;      ///< realtime: the last step done (driver only)
   std::atomic<std::int64_t> last_measurement_k_{-1};
-  std::atomic<std::int64_t> last_command_k_{-1};
   std::uint64_t steps_done_ = 0;
 };
 

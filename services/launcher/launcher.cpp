@@ -112,9 +112,10 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, i == 0 ? 0 : i - 1)];
 }
 
-RealtimeStats realtime_stats(const StepRecord<idl::GroundTruth>& truths) {
+RealtimeStats realtime_stats(const Recorder& rec) {
+  const StepRecord<idl::GroundTruth>& truths = rec.truths();
   RealtimeStats st;
-  std::vector<double> jitter, latency;
+  std::vector<double> jitter, latency, leg_e, leg_c, leg_p;
   for (std::size_t k = 0; k < truths.samples.size(); ++k) {
     if (!truths.present[k]) continue;
     const auto& g = truths.samples[k];
@@ -124,6 +125,17 @@ RealtimeStats realtime_stats(const StepRecord<idl::GroundTruth>& truths) {
       ++st.commands_missed;
     } else {
       latency.push_back(1e-3 * static_cast<double>(g.loop_latency_ns()));
+      const auto& M = rec.measurements();
+      const auto& E = rec.estimates();
+      const auto& C = rec.commands();
+      if (M.present[k] && E.present[k] && C.present[k] && C.samples[k].stamp().wall_ns() > 0) {
+        const double m = static_cast<double>(M.samples[k].stamp().wall_ns());
+        const double e = static_cast<double>(E.samples[k].stamp().wall_ns());
+        const double c = static_cast<double>(C.samples[k].stamp().wall_ns());
+        leg_e.push_back(1e-3 * (e - m));
+        leg_c.push_back(1e-3 * (c - e));
+        leg_p.push_back(1e-3 * (m + static_cast<double>(g.loop_latency_ns()) - c));
+      }
     }
     jitter.push_back(1e-3 * static_cast<double>(g.release_jitter_ns()));
   }
@@ -139,6 +151,9 @@ RealtimeStats realtime_stats(const StepRecord<idl::GroundTruth>& truths) {
     st.latency_p99_us = percentile(latency, 0.99);
     st.latency_max_us = *std::max_element(latency.begin(), latency.end());
   }
+  st.leg_estimator_p50_us = percentile(leg_e, 0.50);
+  st.leg_controller_p50_us = percentile(leg_c, 0.50);
+  st.leg_plant_p50_us = percentile(leg_p, 0.50);
   return st;
 }
 
@@ -474,7 +489,7 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
     if (G.samples[k].command_held()) ++result.commands_held;
     result.commands_rejected = std::max<std::size_t>(result.commands_rejected, G.samples[k].commands_rejected());
   }
-  if (o.clock == ClockMode::kRealtime) result.realtime = realtime_stats(G);
+  if (o.clock == ClockMode::kRealtime) result.realtime = realtime_stats(*recorder);
   result.metrics = core::sim::compute_metrics(scenario, result.trace, journal_alarms(journal_file, journal_seq0));
   result.metrics.wall_s = result.wall_s;
   result.metrics.us_per_step = steps > 0 ? 1e6 * result.wall_s / static_cast<double>(steps) : 0.0;
@@ -517,10 +532,12 @@ std::string dds_json(const LaunchResult& r, const LaunchOptions& o) {
     out += fmt::format(
         "  \"realtime\": {{\"rate_hz\": {}, \"steps\": {}, \"missed_periods\": {}, \"missed_commands\": {}, "
         "\"jitter_us\": {{\"mean\": {}, \"p99\": {}, \"max\": {}}}, "
-        "\"loop_latency_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}}},\n",
+        "\"loop_latency_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, "
+        "\"loop_legs_p50_us\": {{\"estimator\": {}, \"controller\": {}, \"plant\": {}}}}},\n",
         num(r.timing.empty() ? 0.0 : 1.0 / r.timing.front().period_s), rt.steps, rt.periods_missed,
         rt.commands_missed, num(rt.jitter_mean_us), num(rt.jitter_p99_us), num(rt.jitter_max_us),
-        num(rt.latency_p50_us), num(rt.latency_p99_us), num(rt.latency_max_us));
+        num(rt.latency_p50_us), num(rt.latency_p99_us), num(rt.latency_max_us), num(rt.leg_estimator_p50_us),
+        num(rt.leg_controller_p50_us), num(rt.leg_plant_p50_us));
   else
     out += "  \"realtime\": null,\n";
   out += fmt::format("  \"shm_files_removed\": {},\n", r.shm_files_removed);

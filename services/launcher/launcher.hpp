@@ -82,6 +82,11 @@ struct RealtimeStats {
   std::size_t commands_missed = 0;   ///< no command k within its period (held)
   double jitter_mean_us = 0, jitter_p99_us = 0, jitter_max_us = 0;
   double latency_p50_us = 0, latency_p99_us = 0, latency_max_us = 0;  ///< measurement k sent → command k received
+  /// Medians of the loop latency's three legs, from the samples' wall_ns (one host):
+  /// measurement written → estimate written (hop 1 + the estimator's step),
+  /// estimate written → command written (hop 2 + the controller's step), and the
+  /// rest of the latency (hop 3 to the plant).
+  double leg_estimator_p50_us = 0, leg_controller_p50_us = 0, leg_plant_p50_us = 0;
 };
 
 struct LaunchResult {

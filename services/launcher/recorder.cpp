@@ -11,20 +11,22 @@ namespace ptsurg::services::launcher {
 std::size_t RecordProgress::min() const { return std::min({measurements, estimates, commands, truths}); }
 
 template <class T>
-void Recorder::record(StepRecord<T>& rec, const T& sample) {
+void Recorder::record(StepRecord<T>& rec, const std::vector<T>& batch) {
   std::lock_guard<std::mutex> lock(mutex_);
-  const auto k = sample.stamp().k();
-  if (k >= rec.samples.size()) {
-    ++rec.out_of_range;
-    return;
+  for (const T& sample : batch) {
+    const auto k = sample.stamp().k();
+    if (k >= rec.samples.size()) {
+      ++rec.out_of_range;
+      continue;
+    }
+    if (rec.present[k]) {
+      ++rec.duplicates;
+      continue;
+    }
+    rec.samples[k] = sample;
+    rec.present[k] = 1;
+    ++rec.count;
   }
-  if (rec.present[k]) {
-    ++rec.duplicates;
-    return;
-  }
-  rec.samples[k] = sample;
-  rec.present[k] = 1;
-  ++rec.count;
 }
 
 Recorder::Recorder(const TransportOptions& transport, std::size_t steps, std::shared_ptr<spdlog::logger> log)
@@ -34,18 +36,20 @@ Recorder::Recorder(const TransportOptions& transport, std::size_t steps, std::sh
       cmd_(std::make_unique<StepRecord<idl::ActuatorCommand>>(steps)),
       truth_(std::make_unique<StepRecord<idl::GroundTruth>>(steps)) {
   participant_ = std::make_unique<Participant>("ptsurg_launcher", transport, log_);
-  meas_listener_ = std::make_unique<TopicListener<idl::JointMeasurement>>(
-      topics::kJointMeasurement, log_, nullptr,
-      [this](const idl::JointMeasurement& s, const dds::SampleInfo&) { record(*meas_, s); });
-  est_listener_ = std::make_unique<TopicListener<idl::StateEstimate>>(
-      topics::kStateEstimate, log_, nullptr,
-      [this](const idl::StateEstimate& s, const dds::SampleInfo&) { record(*est_, s); });
-  cmd_listener_ = std::make_unique<TopicListener<idl::ActuatorCommand>>(
-      topics::kActuatorCommand, log_, nullptr,
-      [this](const idl::ActuatorCommand& s, const dds::SampleInfo&) { record(*cmd_, s); });
-  truth_listener_ = std::make_unique<TopicListener<idl::GroundTruth>>(
-      topics::kGroundTruth, log_, nullptr,
-      [this](const idl::GroundTruth& s, const dds::SampleInfo&) { record(*truth_, s); });
+  // The loop's samples come in the services' taps (idl/tap.idl), not from the loop
+  // topics themselves: the loop's hops carry no monitor traffic.
+  meas_listener_ = std::make_unique<TopicListener<idl::JointMeasurementTap>>(
+      topics::kJointMeasurementTap, log_, nullptr,
+      [this](const idl::JointMeasurementTap& b, const dds::SampleInfo&) { record(*meas_, b.samples()); });
+  est_listener_ = std::make_unique<TopicListener<idl::StateEstimateTap>>(
+      topics::kStateEstimateTap, log_, nullptr,
+      [this](const idl::StateEstimateTap& b, const dds::SampleInfo&) { record(*est_, b.samples()); });
+  cmd_listener_ = std::make_unique<TopicListener<idl::ActuatorCommandTap>>(
+      topics::kActuatorCommandTap, log_, nullptr,
+      [this](const idl::ActuatorCommandTap& b, const dds::SampleInfo&) { record(*cmd_, b.samples()); });
+  truth_listener_ = std::make_unique<TopicListener<idl::GroundTruthTap>>(
+      topics::kGroundTruthTap, log_, nullptr,
+      [this](const idl::GroundTruthTap& b, const dds::SampleInfo&) { record(*truth_, b.samples()); });
   heartbeat_listener_ = std::make_unique<TopicListener<idl::Heartbeat>>(
       topics::kHeartbeat, log_, nullptr, [this](const idl::Heartbeat& hb, const dds::SampleInfo&) {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -55,11 +59,10 @@ Recorder::Recorder(const TransportOptions& transport, std::size_t steps, std::sh
         s.pid = hb.pid();
         s.last_k = hb.stamp().k();
       });
-  constexpr const char* kRecord = "ptsurg_record_reader";
-  loop_readers_.push_back(participant_->reader<idl::JointMeasurement>(meas_listener_.get(), nullptr, {}, kRecord));
-  loop_readers_.push_back(participant_->reader<idl::StateEstimate>(est_listener_.get(), nullptr, {}, kRecord));
-  loop_readers_.push_back(participant_->reader<idl::ActuatorCommand>(cmd_listener_.get(), nullptr, {}, kRecord));
-  loop_readers_.push_back(participant_->reader<idl::GroundTruth>(truth_listener_.get(), nullptr, {}, kRecord));
+  loop_readers_.push_back(participant_->reader<idl::JointMeasurementTap>(meas_listener_.get()));
+  loop_readers_.push_back(participant_->reader<idl::StateEstimateTap>(est_listener_.get()));
+  loop_readers_.push_back(participant_->reader<idl::ActuatorCommandTap>(cmd_listener_.get()));
+  loop_readers_.push_back(participant_->reader<idl::GroundTruthTap>(truth_listener_.get()));
   participant_->reader<idl::Heartbeat>(heartbeat_listener_.get());
   heartbeat_writer_ = participant_->writer<idl::Heartbeat>();
   announce(idl::SERVICE_STATE_ACTIVE);

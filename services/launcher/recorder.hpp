@@ -1,10 +1,11 @@
 #pragma once
-// The launcher's own participant: it records every loop topic by step index,
+// The launcher's own participant: it records every loop topic by step index (from
+// the services' loop taps, idl/tap.idl: every sample as written, in batches),
 // follows the services' heartbeats, and announces itself (service "launcher")
 // so that the plant starts only once the recorder is listening.
 //
-// Inputs:  ptsurg/joint_measurement, ptsurg/state_estimate, ptsurg/actuator_command,
-//          ptsurg/ground_truth, ptsurg/heartbeat
+// Inputs:  ptsurg/tap/joint_measurement, ptsurg/tap/state_estimate,
+//          ptsurg/tap/actuator_command, ptsurg/tap/ground_truth, ptsurg/heartbeat
 // Outputs: ptsurg/heartbeat (service "launcher")
 
 #include "services/common/dds_participant.hpp"
@@ -64,7 +65,7 @@ class Recorder {
 
  private:
   template <class T>
-  void record(StepRecord<T>& rec, const T& sample);
+  void record(StepRecord<T>& rec, const std::vector<T>& batch);
 
   std::shared_ptr<spdlog::logger> log_;
   std::unique_ptr<Participant> participant_;
@@ -75,10 +76,10 @@ class Recorder {
   std::unique_ptr<StepRecord<idl::GroundTruth>> truth_;
   std::map<std::string, ServiceSeen> services_;
 
-  std::unique_ptr<TopicListener<idl::JointMeasurement>> meas_listener_;
-  std::unique_ptr<TopicListener<idl::StateEstimate>> est_listener_;
-  std::unique_ptr<TopicListener<idl::ActuatorCommand>> cmd_listener_;
-  std::unique_ptr<TopicListener<idl::GroundTruth>> truth_listener_;
+  std::unique_ptr<TopicListener<idl::JointMeasurementTap>> meas_listener_;
+  std::unique_ptr<TopicListener<idl::StateEstimateTap>> est_listener_;
+  std::unique_ptr<TopicListener<idl::ActuatorCommandTap>> cmd_listener_;
+  std::unique_ptr<TopicListener<idl::GroundTruthTap>> truth_listener_;
   std::unique_ptr<TopicListener<idl::Heartbeat>> heartbeat_listener_;
   std::vector<dds::DataReader*> loop_readers_;
   dds::DataWriter* heartbeat_writer_ = nullptr;

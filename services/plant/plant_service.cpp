@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <sstream>
 
@@ -33,7 +35,7 @@ void PlantService::configure() {
              command_deadline_s_ * 1e3, options().clock == ClockMode::kLockstep ? " under realtime; lockstep: after --step-timeout-s" : "");
 }
 
-std::string PlantService::check_command_sample(const idl::ActuatorCommand& c, const dds::SampleInfo& info) {
+Verdict PlantService::check_command_sample(const idl::ActuatorCommand& c, const dds::SampleInfo& info) {
   const auto& s = scenario();
   const std::uint64_t awaited = awaited_k_.load();
   if (std::string reason = check_command(c, s.sim.dt_s, s.channels.u_max_nm); !reason.empty()) {
@@ -46,7 +48,7 @@ std::string PlantService::check_command_sample(const idl::ActuatorCommand& c, co
   }
   if (c.stamp().k() < awaited) {
     ++commands_late_;
-    return fmt::format("late: command of step {} while the plant is at step {}", c.stamp().k(), awaited);
+    return Verdict::stale(fmt::format("late: command of step {} while the plant is at step {}", c.stamp().k(), awaited));
   }
   if (c.stamp().k() >= steps()) {
     ++commands_rejected_;
@@ -61,7 +63,7 @@ void PlantService::activate() {
   for (const auto& t : timing_)
     log().info("QoS {} ({})", describe(t), policy.deadline ? "applied" : "lockstep: logged, not applied");
   measurement_writer_ = participant().writer<idl::JointMeasurement>(&timing_[0], policy);
-  truth_writer_ = participant().writer<idl::GroundTruth>(&timing_[3], policy);
+  truth_writer_ = participant().writer<idl::GroundTruth>(&timing_[3], policy, &truth_readers_);
 
   command_listener_ = std::make_unique<TopicListener<idl::ActuatorCommand>>(
       topics::kActuatorCommand, logger(),
@@ -70,6 +72,9 @@ void PlantService::activate() {
         commands_.put(c.stamp().k(), ReceivedCommand{c, monotonic_ns()});
       });
   command_reader_ = participant().reader<idl::ActuatorCommand>(command_listener_.get(), &timing_[2], policy);
+  measurement_tap_ = std::make_unique<LoopTap<idl::JointMeasurement>>(participant(), name(), timing_[0], policy, log());
+  measurement_tap_->report(topics::kActuatorCommand, command_listener_->counters());
+  truth_tap_ = std::make_unique<LoopTap<idl::GroundTruth>>(participant(), name(), timing_[3], policy, log());
 
   heartbeat_listener_ = std::make_unique<TopicListener<idl::Heartbeat>>(
       topics::kHeartbeat, logger(), nullptr, [this](const idl::Heartbeat& hb, const dds::SampleInfo&) {
@@ -249,6 +254,7 @@ void PlantService::enter_hold(std::uint64_t k, idl::PlantMode mode, const std::s
     // After a RESUME, a step without a valid command falls back to the hold
     // command, never to the controller's command from before the hold.
     last_valid_u_ = hold_law_->command();
+    last_valid_u_s_ = last_valid_u_;  // the hold law's command is saturated already
     ++holds_entered_;
   }
   mode_ = mode;
@@ -267,22 +273,28 @@ void PlantService::publish_measurement(std::uint64_t k, double t) {
   m.stamp().t_s(t);
   m.y_rad(to_array<2>(y));
   m.u_applied_nm(to_array<2>(u_applied_prev_));
+  m.u_s_nm(to_array<2>(u_s_prev_));
   m.mode(mode_);
   m.stamp().wall_ns(monotonic_ns());
   publish(measurement_writer_, m, log());
+  measurement_tap_->add(m);
 }
 
 void PlantService::finish_step(std::uint64_t k, double t, const ReceivedCommand* cmd, StepResult r) {
   const double dt = scenario().sim.dt_s;
   Vec2 u = last_valid_u_;
+  Vec2 u_s = last_valid_u_s_;
   if (cmd != nullptr) last_valid_command_ns_ = cmd->received_ns;
   if (holding()) {
     u = hold_law_->command();
+    u_s = u;
     r.held = true;
     ++commands_held_;
   } else if (cmd != nullptr) {
     u = to_vec(cmd->command.u_nm());
+    u_s = to_vec(cmd->command.u_s_nm());
     last_valid_u_ = u;
+    last_valid_u_s_ = u_s;
   } else {
     r.held = true;
     ++commands_held_;
@@ -293,6 +305,7 @@ void PlantService::finish_step(std::uint64_t k, double t, const ReceivedCommand*
   const core::channels::ActuatorChannel& actuator = channels_->actuator();
   const core::channels::SensorChannel& sensor = channels_->sensor();
   u_applied_prev_ = actuator.delayed_saturated(t);  // reported with measurement k + 1
+  u_s_prev_ = u_s;
 
   const Vec2& th = plant_->theta_rad();
   const Vec3 tip = plant_->model().tip_position(th);
@@ -313,7 +326,10 @@ void PlantService::finish_step(std::uint64_t k, double t, const ReceivedCommand*
   g.loop_latency_ns(r.held && cmd == nullptr ? -1 : r.latency_ns);
   g.period_missed(r.period_missed);
   g.stamp().wall_ns(monotonic_ns());
-  publish(truth_writer_, g, log());
+  // The monitors read the tap; the loop topic is for drill tools and tests, and a
+  // sample nobody reads still costs its serialisation and history.
+  if (truth_readers_.any()) publish(truth_writer_, g, log());
+  truth_tap_->add(g);
 
   plant_->advance(actuator, t, dt);
   if (!plant_->theta_rad().allFinite() || !plant_->theta_dot_rad_s().allFinite() ||
@@ -359,6 +375,7 @@ void PlantService::run_lockstep() {
 
 void PlantService::run_realtime() {
   const double dt = scenario().sim.dt_s;
+  latencies_ns_.reserve(steps());
   const auto period_ns = static_cast<std::int64_t>(std::llround(dt * 1e9));
   const std::int64_t window_ns = period_ns * 9 / 10;
   const std::int64_t t0_ns = monotonic_ns() + 10'000'000;  // 10 ms lead
@@ -384,7 +401,10 @@ void PlantService::run_realtime() {
     const std::int64_t wait_ns = std::max<std::int64_t>(release_ns + window_ns - monotonic_ns(), 0);
     const bool got = commands_.wait_take(k, cmd, std::chrono::nanoseconds(wait_ns), stop_flag());
     if (stop_requested()) return;
-    if (got) r.latency_ns = cmd.received_ns - sent_ns;
+    if (got) {
+      r.latency_ns = cmd.received_ns - sent_ns;
+      if (latencies_ns_.size() < latencies_ns_.capacity()) latencies_ns_.push_back(r.latency_ns);
+    }
     if (!got && !holding() && monotonic_ns() - last_valid_command_ns_ > deadline_ns)
       enter_hold(k, idl::PLANT_MODE_HOLD_COMMAND_DEADLINE,
                  fmt::format("no valid command for {:.1f} ms (deadline {:.1f} ms)",
@@ -404,12 +424,29 @@ void PlantService::run() {
     run_realtime();
 }
 
+void PlantService::flush_taps() {
+  if (measurement_tap_) measurement_tap_->flush();
+  if (truth_tap_) truth_tap_->flush();
+}
+
 void PlantService::deactivate() {
   log().info("{} of {} steps; commands: {} applied, {} rejected, {} late, {} steps held; {} periods missed; "
              "fault commands: {} applied, {} refused; {} safe holds{}",
              steps_done_, steps(), command_listener_ ? command_listener_->counters().samples.load() : 0,
              commands_rejected_.load(), commands_late_.load(), commands_held_, periods_missed_, faults_applied_,
              faults_refused_, holds_entered_, holding() ? " (ended in HOLD)" : "");
+  if (!latencies_ns_.empty()) {
+    // The loop's own view of its latency, for a plant run without the launcher.
+    auto at = [this](double q) {
+      const auto i = static_cast<std::size_t>(q * static_cast<double>(latencies_ns_.size() - 1));
+      std::nth_element(latencies_ns_.begin(), latencies_ns_.begin() + static_cast<std::ptrdiff_t>(i),
+                       latencies_ns_.end());
+      return static_cast<double>(latencies_ns_[i]) * 1e-3;
+    };
+    log().info("loop latency (measurement written -> command received) over {} commands: p50 {:.1f} us, "
+               "p99 {:.1f} us, max {:.1f} us",
+               latencies_ns_.size(), at(0.5), at(0.99), at(1.0));
+  }
 }
 
 int plant_main(int argc, char** argv) {

@@ -31,11 +31,13 @@
 // HOLD_COMMAND_DEADLINE) and in the heartbeat's detail. STOP ends the run.
 //
 // Inputs:  ptsurg/actuator_command, ptsurg/safety_command, ptsurg/fault_command, ptsurg/heartbeat
-// Outputs: ptsurg/joint_measurement, ptsurg/ground_truth
+// Outputs: ptsurg/joint_measurement, ptsurg/ground_truth and their taps (idl/tap.idl;
+//          the JointMeasurement tap reports the plant's ActuatorCommand reader)
 
 #include "core/safety/hold_law.hpp"
 #include "core/sim/plant.hpp"
 #include "services/plant/channel_set.hpp"
+#include "services/common/loop_tap.hpp"
 #include "services/common/service.hpp"
 #include "services/common/step_mailbox.hpp"
 #include "services/common/topic_listener.hpp"
@@ -57,6 +59,7 @@ class PlantService : public Service {
   std::vector<std::string> unmatched() const override;
   void run() override;
   void deactivate() override;
+  void flush_taps() override;
 
  private:
   struct ReceivedCommand {
@@ -71,7 +74,7 @@ class PlantService : public Service {
   };
 
   void wait_for_required_services();
-  std::string check_command_sample(const idl::ActuatorCommand& c, const dds::SampleInfo& info);
+  Verdict check_command_sample(const idl::ActuatorCommand& c, const dds::SampleInfo& info);
   void publish_measurement(std::uint64_t k, double t);
   /// Applies command k (or holds), publishes GroundTruth k, integrates one period.
   void finish_step(std::uint64_t k, double t, const ReceivedCommand* cmd, StepResult r);
@@ -91,6 +94,9 @@ class PlantService : public Service {
 
   dds::DataWriter* measurement_writer_ = nullptr;
   dds::DataWriter* truth_writer_ = nullptr;
+  MatchCounter truth_readers_;  ///< GroundTruth is written only while someone reads it
+  std::unique_ptr<LoopTap<idl::JointMeasurement>> measurement_tap_;
+  std::unique_ptr<LoopTap<idl::GroundTruth>> truth_tap_;
   dds::DataReader* command_reader_ = nullptr;
   std::unique_ptr<TopicListener<idl::ActuatorCommand>> command_listener_;
   std::unique_ptr<TopicListener<idl::Heartbeat>> heartbeat_listener_;
@@ -120,10 +126,13 @@ class PlantService : public Service {
 
   core::Vec2 last_valid_u_ = core::Vec2::Zero();
   core::Vec2 u_applied_prev_ = core::Vec2::Zero();  ///< u_τ(t_{k−1}), the drive's report
+  core::Vec2 last_valid_u_s_ = core::Vec2::Zero();  ///< u_s of last_valid_u_
+  core::Vec2 u_s_prev_ = core::Vec2::Zero();        ///< u_s taken for step k−1 (JointMeasurement::u_s_nm)
   std::atomic<std::uint32_t> commands_rejected_{0};  ///< malformed, non-finite or out of range
   std::atomic<std::uint32_t> commands_late_{0};      ///< for a step already done
   std::uint64_t commands_held_ = 0;
   std::uint64_t periods_missed_ = 0;
+  std::vector<std::int64_t> latencies_ns_;  ///< realtime: per command received in its window
   std::uint64_t steps_done_ = 0;
 };
 

@@ -1,6 +1,7 @@
 #include "services/supervisor/supervisor_service.hpp"
 
 #include "services/common/clock.hpp"
+#include "services/common/loop_tap.hpp"
 #include "services/common/sample_checks.hpp"
 #include "core/sim/simulator.hpp"
 #include "services/supervisor/alarm_sample.hpp"
@@ -35,6 +36,7 @@ journal::SafetyAction to_journal(idl::SafetyAction a) {
 }
 
 constexpr std::int64_t kStepWaitNs = 50'000'000;  ///< longest wait for the rest of a step's samples
+constexpr std::int64_t kLockstepStepWaitNs = 500'000'000;  ///< the same under lockstep (determinism first)
 constexpr std::int64_t kTickNs = 10'000'000;      ///< liveness check period without samples
 constexpr std::size_t kMaxPending = 20'000;       ///< steps buffered (20 s at 1 kHz)
 constexpr double kLockstepServiceTimeout_s = 2.0; ///< shortest service-lost timeout under lockstep
@@ -77,28 +79,11 @@ void SupervisorService::configure() {
 template <class T>
 const TopicCounters* SupervisorService::watch(const TopicTiming* timing, std::function<std::string(const T&)> check,
                                               std::function<void(const T&)> handle) {
+  static_assert(TopicTraits<T>::kind != EndpointKind::kLoop, "loop topics are watched through their taps");
   auto w = std::make_unique<Watch>();
   w->topic = TopicTraits<T>::name;
-  const bool stepped = TopicTraits<T>::kind == EndpointKind::kLoop;
-  if (stepped) w->steps = std::make_unique<StepTrack>();
-  StepTrack* track = w->steps.get();
   auto listener = std::make_unique<TopicListener<T>>(
-      w->topic, logger(),
-      [check, track](const T& sample, const dds::SampleInfo&) {
-        std::string r = check ? check(sample) : std::string();
-        if constexpr (TopicTraits<T>::kind == EndpointKind::kLoop) {
-          if (r.empty() && track != nullptr) {
-            const auto k = static_cast<std::int64_t>(sample.stamp().k());
-            if (k <= track->last_k) {
-              ++track->out_of_order;
-            } else {
-              if (k > track->last_k + 1) track->gaps += static_cast<std::uint64_t>(k - track->last_k - 1);
-              track->last_k = k;
-            }
-          }
-        }
-        return r;
-      },
+      w->topic, logger(), [check](const T& sample, const dds::SampleInfo&) { return check ? check(sample) : std::string(); },
       [handle](const T& sample, const dds::SampleInfo&) {
         if (handle) handle(sample);
       });
@@ -109,12 +94,89 @@ const TopicCounters* SupervisorService::watch(const TopicTiming* timing, std::fu
   return watches_.back()->counters;
 }
 
+template <class T>
+const SupervisorService::StepTrack* SupervisorService::watch_loop(const TopicTiming& timing, const char* service,
+                                                                  std::function<std::string(const T&)> check,
+                                                                  std::function<void(const T&)> handle) {
+  using Tap = typename TapOf<T>::type;
+  auto w = std::make_unique<Watch>();
+  w->topic = TopicTraits<T>::name;
+  w->tap_topic = TopicTraits<Tap>::name;
+  w->steps = std::make_unique<StepTrack>();
+  StepTrack* track = w->steps.get();
+  const std::string topic = w->topic;
+  auto listener = std::make_unique<TopicListener<Tap>>(
+      w->tap_topic, logger(),
+      [service](const Tap& b, const dds::SampleInfo&) -> std::string {
+        if (b.service().to_string() != service)
+          return fmt::format("a tap from '{}', not from the {}", b.service().to_string(), service);
+        return {};
+      },
+      [this, track, topic, check, handle](const Tap& b, const dds::SampleInfo&) {
+        const auto batch = static_cast<std::int64_t>(b.batch());
+        if (batch > track->last_batch + 1) track->batches_lost += static_cast<std::uint64_t>(batch - track->last_batch - 1);
+        track->last_batch = std::max(track->last_batch, batch);
+        for (const T& sample : b.samples()) {
+          // Each loop sample is checked as a loop reader checks it; a bad one is
+          // dropped (and counted as an invalid sample of the loop topic).
+          std::string r;
+          try {
+            r = check ? check(sample) : std::string();
+          } catch (const std::exception& e) {
+            r = std::string("checking it failed: ") + e.what();
+          }
+          if (!r.empty()) {
+            const auto n = ++track->rejected;
+            if (n <= 20 || n % 1000 == 0)
+              log().warn("{}: dropped a sample of the tap ({}); {} dropped so far", topic, r, n);
+            continue;
+          }
+          ++track->samples;
+          const auto k = static_cast<std::int64_t>(sample.stamp().k());
+          if (k <= track->last_k) {
+            ++track->out_of_order;
+          } else {
+            if (k > track->last_k + 1) track->gaps += static_cast<std::uint64_t>(k - track->last_k - 1);
+            track->last_k = k;
+          }
+          handle(sample);
+        }
+        std::lock_guard<std::mutex> lock(health_mutex_);
+        for (const idl::ReaderHealth& h : b.readers())
+          consumer_reports_[h.topic().to_string()][b.service().to_string()] = h;
+      });
+  w->counters = &listener->counters();
+  const TopicTiming tap = tap_timing(timing, w->tap_topic, tap_every(timing.period_s));
+  TimingPolicy policy = timing_policy();
+  policy.lifespan = false;  // a lifespan would discard batches not yet read
+  log().info("QoS {} ({})", describe(tap), policy.deadline ? "deadline applied" : "lockstep: logged, not applied");
+  w->reader = participant().reader<Tap>(listener.get(), &tap, policy);
+  w->listener = std::move(listener);
+  watches_.push_back(std::move(w));
+  return watches_.back()->steps.get();
+}
+
+SupervisorService::ConsumerHealth SupervisorService::consumer_health(const std::string& topic) const {
+  ConsumerHealth sum;
+  std::lock_guard<std::mutex> lock(health_mutex_);
+  const auto it = consumer_reports_.find(topic);
+  if (it == consumer_reports_.end()) return sum;
+  for (const auto& [service, h] : it->second) {
+    sum.rejected += h.rejected();
+    sum.stale += h.stale();
+    sum.lost += h.lost();
+    sum.deadline_missed += h.deadline_missed();
+    sum.liveliness_changes += h.liveliness_changes();
+  }
+  return sum;
+}
+
 void SupervisorService::activate() {
   const auto& s = scenario();
   const double dt = s.sim.dt_s;
   const core::Vec2 u_max = s.channels.u_max_nm;
   for (const auto& t : timing_)
-    log().info("QoS {} ({})", describe(t), timing_policy().deadline ? "applied" : "lockstep: logged, not applied");
+    log().info("QoS {} (the loop's; this supervisor reads the taps)", describe(t));
   alarm_writer_ = participant().writer<idl::Alarm>();
   safety_writer_ = participant().writer<idl::SafetyCommand>();
 
@@ -128,6 +190,12 @@ void SupervisorService::activate() {
       StepSamples& step = pending_[k];
       if (step.first_ns == 0) step.first_ns = monotonic_ns();
       store(step);
+      auto newer = [k](std::optional<std::uint64_t>& newest) {
+        if (!newest || k > *newest) newest = k;
+      };
+      if (step.estimate) newer(newest_estimate_);
+      if (step.command) newer(newest_command_);
+      if (step.truth) newer(newest_truth_);
       while (pending_.size() > kMaxPending) pending_.erase(pending_.begin());
     }
     inbox_cv_.notify_one();
@@ -138,30 +206,31 @@ void SupervisorService::activate() {
     return reason;
   };
   watches_.reserve(16);  // a listener may look at watches_ while the next reader is created
-  measurement_counters_ = watch<idl::JointMeasurement>(
-      &timing_[0], [dt, in_run](const idl::JointMeasurement& m) { return in_run(m.stamp().k(), check_measurement(m, dt)); },
+  measurement_track_ = watch_loop<idl::JointMeasurement>(
+      timing_[0], "plant",
+      [dt, in_run](const idl::JointMeasurement& m) { return in_run(m.stamp().k(), check_measurement(m, dt)); },
       [this](const idl::JointMeasurement& m) {
         plant_mode_ = static_cast<int>(m.mode());
         alive("plant");
       });
-  estimate_counters_ = watch<idl::StateEstimate>(
-      &timing_[1], [dt, in_run](const idl::StateEstimate& e) { return in_run(e.stamp().k(), check_estimate(e, dt)); },
+  estimate_track_ = watch_loop<idl::StateEstimate>(
+      timing_[1], "estimator",
+      [dt, in_run](const idl::StateEstimate& e) { return in_run(e.stamp().k(), check_estimate(e, dt)); },
       [this, into_step](const idl::StateEstimate& e) {
         alive("estimator");
         into_step(e.stamp().k(), [&e](StepSamples& st) { st.estimate = e; });
       });
-  command_counters_ = watch<idl::ActuatorCommand>(
-      &timing_[2],
+  command_track_ = watch_loop<idl::ActuatorCommand>(
+      timing_[2], "controller",
       [dt, u_max, in_run](const idl::ActuatorCommand& c) { return in_run(c.stamp().k(), check_command(c, dt, u_max)); },
       [this, into_step](const idl::ActuatorCommand& c) {
         alive("controller");
         into_step(c.stamp().k(), [&c](StepSamples& st) { st.command = c; });
       });
-  watch<idl::GroundTruth>(&timing_[3],
-                          [dt, in_run](const idl::GroundTruth& g) { return in_run(g.stamp().k(), check_stamp(g.stamp(), dt)); },
-                          [into_step](const idl::GroundTruth& g) {
-                            into_step(g.stamp().k(), [&g](StepSamples& st) { st.truth = g; });
-                          });
+  watch_loop<idl::GroundTruth>(
+      timing_[3], "plant",
+      [dt, in_run](const idl::GroundTruth& g) { return in_run(g.stamp().k(), check_stamp(g.stamp(), dt)); },
+      [into_step](const idl::GroundTruth& g) { into_step(g.stamp().k(), [&g](StepSamples& st) { st.truth = g; }); });
   watch<idl::ReferenceCommand>(nullptr, [dt](const idl::ReferenceCommand& r) { return check_reference(r, dt); });
   watch<idl::FaultCommand>(nullptr, nullptr);
   watch<idl::AlarmAck>(nullptr, [](const idl::AlarmAck& r) { return check_request(r); },
@@ -244,12 +313,17 @@ void SupervisorService::process_ready_steps(std::int64_t now_ns) {
   {
     std::lock_guard<std::mutex> lock(inbox_mutex_);
     const bool truth_published = watches_.size() > 3 && watches_[3]->counters->matched.load() > 0;
+    const std::int64_t wait_ns = options().clock == ClockMode::kLockstep ? kLockstepStepWaitNs : kStepWaitNs;
+    auto past = [](const std::optional<std::uint64_t>& newest, std::uint64_t k) { return newest && *newest > k; };
     while (!pending_.empty()) {
       auto it = pending_.begin();
+      const std::uint64_t k = it->first;
       const StepSamples& st = it->second;
       const bool complete = st.estimate && st.command && (st.truth || !truth_published);
-      const bool overtaken = pending_.rbegin()->first >= it->first + 3;
-      if (!complete && !overtaken && now_ns - st.first_ns < kStepWaitNs && !plant_done_.load()) break;
+      // Every topic has delivered step k or moved past it: nothing more will come.
+      const bool settled = (st.estimate || past(newest_estimate_, k)) && (st.command || past(newest_command_, k)) &&
+                           (st.truth || !truth_published || past(newest_truth_, k));
+      if (!complete && !settled && now_ns - st.first_ns < wait_ns && !plant_done_.load()) break;
       last_k_ = it->first;
       ready.emplace_back(it->first, std::move(it->second));
       pending_.erase(it);
@@ -306,13 +380,18 @@ void SupervisorService::tick(std::int64_t now_ns) {
 void SupervisorService::step_supervisor(cs::SupervisorInput& in, const idl::GroundTruth* truth, std::int64_t now_ns) {
   // Topic health in SupervisorSetup::topics order (core::sim::supervisor_setup): the
   // sample age is the simulated delay of this step, if GroundTruth says it.
+  // Deadline misses and rejected samples as the consumers see them, plus the
+  // samples of the taps that fail this supervisor's own checks.
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  const ConsumerHealth meas = consumer_health(topics::kJointMeasurement);
+  const ConsumerHealth cmd = consumer_health(topics::kActuatorCommand);
+  const ConsumerHealth est = consumer_health(topics::kStateEstimate);
   const cs::TopicHealth health[] = {
-      {truth ? to_vec(truth->h_s()).maxCoeff() : nan, measurement_counters_->deadline_missed.load(),
-       measurement_counters_->rejected.load()},
-      {truth ? to_vec(truth->tau_s()).maxCoeff() : nan, command_counters_->deadline_missed.load(),
-       command_counters_->rejected.load()},
-      {nan, estimate_counters_->deadline_missed.load(), estimate_counters_->rejected.load()}};
+      {truth ? to_vec(truth->h_s()).maxCoeff() : nan, meas.deadline_missed,
+       meas.rejected + measurement_track_->rejected.load()},
+      {truth ? to_vec(truth->tau_s()).maxCoeff() : nan, cmd.deadline_missed,
+       cmd.rejected + command_track_->rejected.load()},
+      {nan, est.deadline_missed, est.rejected + estimate_track_->rejected.load()}};
   in.topics = health;
   const std::vector<double> beats = heartbeat_times(t_s_, now_ns);
   in.heartbeat_s = beats;
@@ -469,12 +548,26 @@ std::string SupervisorService::report_json() const {
   for (const auto& wp : watches_) {
     const Watch& w = *wp;
     const TopicCounters& c = *w.counters;
-    out += fmt::format(
-        "{}\n    \"{}\": {{\"samples\": {}, \"rejected\": {}, \"lost\": {}, \"step_gaps\": {}, "
-        "\"out_of_order\": {}, \"deadline_missed\": {}, \"liveliness_changes\": {}, \"incompatible_qos\": {}}}",
-        first ? "" : ",", w.topic, c.samples.load(), c.rejected.load(), c.lost.load(),
-        w.steps ? w.steps->gaps.load() : 0, w.steps ? w.steps->out_of_order.load() : 0, deadline_missed(w),
-        c.liveliness_changes.load(), c.incompatible_qos.load());
+    if (w.steps) {
+      // A loop topic: its samples from the tap; lost samples, deadline misses and
+      // liveliness changes as its consumers' readers report them; and the tap's own.
+      const StepTrack& st = *w.steps;
+      const ConsumerHealth h = consumer_health(w.topic);
+      out += fmt::format(
+          "{}\n    \"{}\": {{\"samples\": {}, \"rejected\": {}, \"stale\": {}, \"lost\": {}, \"step_gaps\": {}, "
+          "\"out_of_order\": {}, \"deadline_missed\": {}, \"liveliness_changes\": {}, "
+          "\"tap\": {{\"topic\": \"{}\", \"batches\": {}, \"batches_lost\": {}, \"rejected\": {}, \"lost\": {}, "
+          "\"deadline_missed\": {}, \"incompatible_qos\": {}}}}}",
+          first ? "" : ",", w.topic, st.samples.load(), st.rejected.load() + h.rejected, h.stale, h.lost, st.gaps.load(),
+          st.out_of_order.load(), h.deadline_missed, h.liveliness_changes, w.tap_topic, c.samples.load(),
+          st.batches_lost.load(), c.rejected.load(), c.lost.load(), deadline_missed(w), c.incompatible_qos.load());
+    } else {
+      out += fmt::format(
+          "{}\n    \"{}\": {{\"samples\": {}, \"rejected\": {}, \"lost\": {}, \"deadline_missed\": {}, "
+          "\"liveliness_changes\": {}, \"incompatible_qos\": {}}}",
+          first ? "" : ",", w.topic, c.samples.load(), c.rejected.load(), c.lost.load(), deadline_missed(w),
+          c.liveliness_changes.load(), c.incompatible_qos.load());
+    }
     first = false;
   }
   out += "\n  },\n  \"services\": {";
@@ -503,9 +596,17 @@ void SupervisorService::deactivate() {
     const Watch& w = *wp;
     const TopicCounters& c = *w.counters;
     if (c.samples.load() == 0 && c.rejected.load() == 0) continue;
-    log().info("{}: {} samples, {} rejected, {} lost, {} step gaps, {} deadline misses, {} liveliness changes",
-               w.topic, c.samples.load(), c.rejected.load(), c.lost.load(), w.steps ? w.steps->gaps.load() : 0,
-               deadline_missed(w), c.liveliness_changes.load());
+    if (w.steps) {
+      const ConsumerHealth h = consumer_health(w.topic);
+      log().info("{} (from {}: {} batches, {} lost): {} samples, {} rejected here, {} step gaps; its consumers "
+                 "report {} rejected, {} stale, {} lost, {} deadline misses, {} liveliness changes",
+                 w.topic, w.tap_topic, c.samples.load(), w.steps->batches_lost.load(), w.steps->samples.load(),
+                 w.steps->rejected.load(), w.steps->gaps.load(), h.rejected, h.stale, h.lost, h.deadline_missed,
+                 h.liveliness_changes);
+    } else {
+      log().info("{}: {} samples, {} rejected, {} lost, {} deadline misses, {} liveliness changes", w.topic,
+                 c.samples.load(), c.rejected.load(), c.lost.load(), deadline_missed(w), c.liveliness_changes.load());
+    }
   }
   if (report_file_.empty()) return;
   std::ofstream f(report_file_);

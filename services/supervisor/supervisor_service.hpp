@@ -2,12 +2,20 @@
 // The supervisor service: the safety supervisor of core/safety, journaled
 // (safety_journal/), on the bus. What the surgeon's console shows comes from here.
 //
-// Per loop step k it feeds journal::JournaledSupervisor the samples of that step,
-// exactly as core/sim/simulator.cpp does in one process: StateEstimate k (ξ̂, ξ̂_fs,
-// f̂_a, e_y), ActuatorCommand k (r, u, saturation), the delays of GroundTruth k (the
-// samples' age; simulation) and the per-topic deadline-miss and invalid-sample
-// counters. A step is processed when its estimate and command are both in, or
-// 50 ms (wall) after its first sample, or once three later steps have arrived.
+// It reads the loop from the services' loop taps (idl/tap.idl: every loop sample as
+// written, in batches of 10 ms), not from the loop topics, so that the loop's own
+// hops carry no monitor traffic. Per loop step k it feeds journal::JournaledSupervisor
+// the samples of that step, exactly as core/sim/simulator.cpp does in one process:
+// StateEstimate k (ξ̂, ξ̂_fs, f̂_a, e_y), ActuatorCommand k (r, u, saturation), the
+// delays of GroundTruth k (the samples' age; simulation) and the per-topic
+// deadline-miss and invalid-sample counters: a loop topic's deadline misses are
+// those its consumers' readers report in their taps (the estimator's for
+// JointMeasurement, the controller's for StateEstimate, the plant's and the
+// estimator's for ActuatorCommand), its invalid samples those the consumers
+// rejected plus those this supervisor's own checks reject. A step is processed
+// when its estimate, command and truth are in, or when every one of those topics
+// has either delivered it or moved past it, or 50 ms (wall; 500 ms under
+// lockstep) after its first sample.
 // Its time is the loop's, t_k = k·dt, so alarms carry the times `ptsurg sim`
 // gives them. Between steps (a stalled lockstep loop, a dead plant) it steps
 // every 10 ms at the last t_k with no samples, so that liveness keeps being
@@ -67,16 +75,25 @@ class SupervisorService : public Service {
   void deactivate() override;
 
  private:
-  /// Step-index bookkeeping of one loop topic (listener thread only).
+  /// Step-index bookkeeping of one loop topic, from its tap (listener thread only).
   struct StepTrack {
     std::int64_t last_k = -1;
     std::atomic<std::uint64_t> gaps{0};        ///< steps skipped (k jumped by more than 1)
     std::atomic<std::uint64_t> out_of_order{0};
+    std::atomic<std::uint64_t> samples{0};     ///< loop samples in the batches taken
+    std::atomic<std::uint64_t> rejected{0};    ///< of which failed this supervisor's checks
+    std::int64_t last_batch = -1;
+    std::atomic<std::uint64_t> batches_lost{0};  ///< gaps in the tap's batch numbers
+  };
+  /// What the consumers of a loop topic report about it, summed over them.
+  struct ConsumerHealth {
+    std::uint64_t rejected = 0, stale = 0, lost = 0, deadline_missed = 0, liveliness_changes = 0;
   };
   struct Watch {
-    std::string topic;
+    std::string topic;      ///< the topic watched; for a loop topic, the loop topic
+    std::string tap_topic;  ///< a loop topic's tap (the topic actually read)
     std::unique_ptr<eprosima::fastdds::dds::DataReaderListener> listener;
-    const TopicCounters* counters = nullptr;
+    const TopicCounters* counters = nullptr;  ///< the DDS reader's (the tap's, for a loop topic)
     std::unique_ptr<StepTrack> steps;  ///< loop topics only
     dds::DataReader* reader = nullptr;
     /// Deadline misses when the plant finished: the silence after the last step is not a miss.
@@ -100,6 +117,14 @@ class SupervisorService : public Service {
   template <class T>
   const TopicCounters* watch(const TopicTiming* timing, std::function<std::string(const T&)> check,
                              std::function<void(const T&)> handle = nullptr);
+  /// Watches loop topic T through its tap: each sample of a batch is checked and
+  /// handled as it was written; the batch's reader reports are kept. Returns the
+  /// watch's step track.
+  template <class T>
+  const StepTrack* watch_loop(const TopicTiming& timing, const char* service,
+                              std::function<std::string(const T&)> check, std::function<void(const T&)> handle);
+  /// The sum of the consumers' reports on a loop topic.
+  ConsumerHealth consumer_health(const std::string& topic) const;
   std::string report_json() const;
   static std::uint64_t deadline_missed(const Watch& w);
   void snapshot_at_finish();
@@ -136,13 +161,19 @@ class SupervisorService : public Service {
   std::vector<std::string> monitored_;  ///< services watched by heartbeat (SupervisorSetup::services)
   dds::DataWriter* alarm_writer_ = nullptr;
   dds::DataWriter* safety_writer_ = nullptr;
-  const TopicCounters* measurement_counters_ = nullptr;
-  const TopicCounters* estimate_counters_ = nullptr;
-  const TopicCounters* command_counters_ = nullptr;
+  const StepTrack* measurement_track_ = nullptr;
+  const StepTrack* estimate_track_ = nullptr;
+  const StepTrack* command_track_ = nullptr;
+  mutable std::mutex health_mutex_;
+  /// loop topic -> reporting service -> its reader's counters (the last tap received)
+  std::map<std::string, std::map<std::string, idl::ReaderHealth>> consumer_reports_;
 
   std::mutex inbox_mutex_;
   std::condition_variable inbox_cv_;
   std::map<std::uint64_t, StepSamples> pending_;  ///< by k, not yet processed
+  /// Newest step delivered per topic (estimate, command, truth): a step older than
+  /// all three is complete or never will be.
+  std::optional<std::uint64_t> newest_estimate_, newest_command_, newest_truth_;
   std::deque<idl::AlarmAck> requests_;
   std::atomic<int> plant_mode_{idl::PLANT_MODE_RUN};
 
