@@ -49,6 +49,14 @@ class StepDriver {
     }
   }
 
+  /// Runs `f` under the driver's mutex (run thread: a step advance() cannot take,
+  /// e.g. on a stall); exceptions propagate to the caller.
+  template <class F>
+  void locked(F&& f) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    f();
+  }
+
   /// Disables stepping (run thread, once watch() returned): no advance() runs after it.
   void halt() {
     std::lock_guard<std::mutex> lock(mutex_);

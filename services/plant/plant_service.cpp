@@ -42,7 +42,10 @@ Verdict PlantService::check_command_sample(const idl::ActuatorCommand& c, const 
     // A bad command from the controller for the step the plant waits for: hold the
     // last valid command instead of waiting. From any other writer: just drop it.
     if (controller_writer_ && *controller_writer_ == info.publication_handle && c.stamp().k() == awaited)
+    {
       rejected_.put(c.stamp().k(), true);
+      if (options().clock == ClockMode::kLockstep) driver_.poke();
+    }
     ++commands_rejected_;
     return reason;
   }
@@ -70,6 +73,7 @@ void PlantService::activate() {
       [this](const idl::ActuatorCommand& c, const dds::SampleInfo& info) { return check_command_sample(c, info); },
       [this](const idl::ActuatorCommand& c, const dds::SampleInfo&) {
         commands_.put(c.stamp().k(), ReceivedCommand{c, monotonic_ns()});
+        if (options().clock == ClockMode::kLockstep) driver_.poke();
       });
   command_reader_ = participant().reader<idl::ActuatorCommand>(command_listener_.get(), &timing_[2], policy);
   measurement_tap_ = std::make_unique<LoopTap<idl::JointMeasurement>>(participant(), name(), timing_[0], policy, log());
@@ -339,38 +343,73 @@ void PlantService::finish_step(std::uint64_t k, double t, const ReceivedCommand*
   ++steps_done_;
 }
 
+void PlantService::begin_step(std::uint64_t k) {
+  apply_fault_commands(k);
+  awaited_k_ = k;
+  publish_measurement(k, static_cast<double>(k) * scenario().sim.dt_s);  // applies a pending SafetyCommand first
+  paced_.store(holding());
+}
+
+void PlantService::end_step(std::uint64_t k, const ReceivedCommand* cmd) {
+  finish_step(k, static_cast<double>(k) * scenario().sim.dt_s, cmd, {});
+  step_k_.store(k + 1);
+  driver_.stepped();
+  if (k + 1 < steps()) begin_step(k + 1);
+}
+
+void PlantService::advance_lockstep() {
+  // Command k (or the controller's bad command k) completes step k, in the
+  // listener that delivers it (step_driver.hpp): no hand-off to the run thread.
+  while (step_k_.load() < steps() && !paced_.load()) {
+    const std::uint64_t k = step_k_.load();
+    ReceivedCommand cmd;
+    bool bad = false;
+    const bool got = commands_.try_take(k, cmd);
+    if (!got && !rejected_.try_take(k, bad)) return;
+    end_step(k, got ? &cmd : nullptr);
+  }
+}
+
 void PlantService::run_lockstep() {
   const double dt = scenario().sim.dt_s;
   const auto step_timeout = std::chrono::duration<double>(options().step_timeout_s);
-  for (std::uint64_t k = 0; k < steps() && !stop_requested(); ++k) {
-    const double t = static_cast<double>(k) * dt;
-    apply_fault_commands(k);
-    awaited_k_ = k;
-    publish_measurement(k, t);
-    ReceivedCommand cmd;
-    bool got = false, rejected = false;
-    bool dummy = false;
-    if (holding()) {
-      // Nobody paces a held plant: real time. A command that arrives is dropped.
-      std::this_thread::sleep_for(std::chrono::duration<double>(dt));
-      commands_.wait_take(k, cmd, std::chrono::milliseconds(0), stop_flag());
-      finish_step(k, t, nullptr, {});
-      continue;
-    }
-    const auto until = std::chrono::steady_clock::now() + step_timeout;
-    while (!got && !rejected) {
-      got = commands_.wait_take(k, cmd, std::chrono::milliseconds(5), stop_flag());
-      if (!got) rejected = rejected_.wait_take(k, dummy, std::chrono::milliseconds(0), stop_flag());
-      if (stop_requested()) return;
-      if (!got && !rejected && std::chrono::steady_clock::now() >= until) {
+  begin_step(0);
+  driver_.start([this] { advance_lockstep(); });
+  while (!stop_requested() && step_k_.load() < steps()) {
+    const bool moving = driver_.watch([this] { return step_k_.load() >= steps() || paced_.load(); }, step_timeout,
+                                      step_timeout, stop_flag());
+    if (stop_requested() || step_k_.load() >= steps()) break;
+    if (!moving) {
+      // No command within --step-timeout-s: hold, and go on in HOLD.
+      const std::uint64_t k = step_k_.load();
+      bool late = false;
+      driver_.locked([&] {
+        if (step_k_.load() != k || commands_.has(k) || rejected_.has(k)) {
+          late = true;  // it came after all: advance() takes it
+          return;
+        }
         enter_hold(k, idl::PLANT_MODE_HOLD_COMMAND_DEADLINE,
                    fmt::format("no command for step {} within {:g} s: is the controller running?", k,
                                options().step_timeout_s));
-        break;
-      }
+        end_step(k, nullptr);
+      });
+      if (late) driver_.poke();
+      continue;
     }
-    finish_step(k, t, got ? &cmd : nullptr, {});
+    // Nobody paces a held plant: real time, from this thread. A command that
+    // arrives for a held step is dropped.
+    while (paced_.load() && step_k_.load() < steps() && !stop_requested()) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(dt));
+      driver_.locked([&] {
+        const std::uint64_t k = step_k_.load();
+        ReceivedCommand dropped;
+        commands_.try_take(k, dropped);
+        end_step(k, nullptr);
+      });
+    }
+    driver_.poke();  // resumed: a command may already be waiting
   }
+  driver_.halt();
 }
 
 void PlantService::run_realtime() {

@@ -39,6 +39,7 @@
 #include "services/plant/channel_set.hpp"
 #include "services/common/loop_tap.hpp"
 #include "services/common/service.hpp"
+#include "services/common/step_driver.hpp"
 #include "services/common/step_mailbox.hpp"
 #include "services/common/topic_listener.hpp"
 
@@ -79,6 +80,12 @@ class PlantService : public Service {
   /// Applies command k (or holds), publishes GroundTruth k, integrates one period.
   void finish_step(std::uint64_t k, double t, const ReceivedCommand* cmd, StepResult r);
   void run_lockstep();
+  /// Lockstep: step k's start (faults, SafetyCommands, measurement k) and end
+  /// (finish_step, then the next start); under the driver's mutex.
+  void begin_step(std::uint64_t k);
+  void end_step(std::uint64_t k, const ReceivedCommand* cmd);
+  /// Lockstep: every step whose command is in (StepDriver, in the command listener).
+  void advance_lockstep();
   void run_realtime();
   std::string check_fault_sample(const idl::FaultCommand& f) const;
   void apply_fault_commands(std::uint64_t k);
@@ -108,6 +115,9 @@ class PlantService : public Service {
 
   StepMailbox<ReceivedCommand> commands_;
   StepMailbox<bool> rejected_;  ///< steps whose command, from the controller's writer, was bad
+  StepDriver driver_;                      ///< lockstep: steps run in the command listener
+  std::atomic<std::uint64_t> step_k_{0};   ///< lockstep: the step whose command is awaited
+  std::atomic<bool> paced_{false};         ///< lockstep: held, so the run thread paces the steps
   std::atomic<std::uint64_t> awaited_k_{0};
   std::optional<dds::InstanceHandle_t> controller_writer_;
 

@@ -8,10 +8,12 @@
 #include "config/scenario_loader.hpp"
 #include "core/sim/simulator.hpp"
 #include "services/launcher/child_process.hpp"
+#include "services/common/loop_tap.hpp"
 #include "services/launcher/launcher.hpp"
 #include "tests/dds/launch_fixture.hpp"
 
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <string>
@@ -29,6 +31,30 @@ using ptsurg::testing::TempDir;
 
 LaunchOptions options(int domain, const std::vector<std::string>& overrides, const fs::path& logs) {
   return ptsurg::testing::launch_options(domain, overrides, logs);
+}
+
+/// Every service that writes or reads a loop topic logs the timing it applied to
+/// it (loop_timing order: measurement, estimate, command, truth); the supervisor,
+/// which reads the topics' taps, logs the tap deadline it requested.
+void check_applied_timing(const fs::path& logs, const std::vector<TopicTiming>& timing) {
+  const std::vector<std::pair<const char*, std::vector<std::size_t>>> users{
+      {"plant", {0, 1, 2, 3}}, {"estimator", {0, 1}}, {"controller", {1, 2}}};
+  for (const auto& [service, topics] : users) {
+    const std::string log = tail_of(logs / (std::string(service) + ".log"), 10000);
+    for (const std::size_t i : topics) {
+      INFO(service << " log lacks: " << describe(timing[i]) << " (applied)");
+      CHECK(log.find(describe(timing[i]) + " (applied)") != std::string::npos);
+    }
+  }
+  const std::string log = tail_of(logs / "supervisor.log", 10000);
+  const char* taps[] = {topics::kJointMeasurementTap, topics::kStateEstimateTap, topics::kActuatorCommandTap,
+                        topics::kGroundTruthTap};
+  for (std::size_t i = 0; i < 4; ++i) {
+    const TopicTiming tap = tap_timing(timing[i], taps[i], tap_every(timing[i].period_s));
+    CHECK(tap.deadline_s == Approx(timing[i].deadline_s + 9 * timing[i].period_s));  // 10 steps per batch at 1 kHz
+    INFO("supervisor log lacks: " << describe(tap) << " (deadline applied)");
+    CHECK(log.find(describe(tap) + " (deadline applied)") != std::string::npos);
+  }
 }
 
 }  // namespace
@@ -64,13 +90,16 @@ TEST_CASE("a realtime run at 1 kHz tracks like the simulator", "[dds][launch][re
   }
   CHECK(r.supervisor_report.find("\"timing_qos_applied\": true") != std::string::npos);
   // Each service computed its deadlines from the scenario and applied them.
-  for (const char* service : {"plant", "supervisor"}) {
-    const std::string log = tail_of(logs.path / (std::string(service) + ".log"), 10000);
-    for (const auto& t : loop_timing(scenario, o.qos_margin_s)) {
-      INFO(service << " log lacks: " << describe(t));
-      CHECK(log.find(describe(t) + " (applied)") != std::string::npos);
-    }
+  check_applied_timing(logs.path, loop_timing(scenario, o.qos_margin_s));
+  // The supervisor saw every loop sample through the taps, whose writers offer the
+  // deadline its readers request (an incompatible offer would leave it blind).
+  for (const char* topic : {topics::kJointMeasurement, topics::kStateEstimate, topics::kActuatorCommand,
+                            topics::kGroundTruth}) {
+    INFO(topic << " in the supervisor's report");
+    CHECK(r.supervisor_report.find(fmt::format("\"{}\": {{\"samples\": 2000,", topic)) != std::string::npos);
   }
+  CHECK(r.supervisor_report.find("\"incompatible_qos\": 1") == std::string::npos);
+  CHECK(r.supervisor_report.find("\"batches_lost\": 0") != std::string::npos);
 }
 
 TEST_CASE("the services apply QoS that follows a changed delay model", "[dds][launch][qos]") {
@@ -96,11 +125,5 @@ TEST_CASE("the services apply QoS that follows a changed delay model", "[dds][la
   } catch (const LaunchError& e) {
     FAIL("launch failed (" << e.service() << "): " << e.what());
   }
-  for (const char* service : {"plant", "supervisor"}) {
-    const std::string log = tail_of(logs.path / (std::string(service) + ".log"), 10000);
-    for (const auto& t : timing) {
-      INFO(service << " log lacks: " << describe(t));
-      CHECK(log.find(describe(t) + " (applied)") != std::string::npos);
-    }
-  }
+  check_applied_timing(logs.path, timing);
 }
