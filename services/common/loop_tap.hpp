@@ -6,10 +6,10 @@
 //   LoopTap<idl::StateEstimate> tap(participant(), "estimator", timing_[1], timing_policy(), log());
 //   tap.report(measurement_listener_->topic(), measurement_listener_->counters());
 //   ...  publish(estimate_writer_, e, log()); tap.add(e);   // every step
-//   ...  tap.flush();                                        // when the run ends
+//   ...  tap.finish();                                       // when the run ends
 //
-// add() writes the batch once it holds `every` samples; flush() writes what is
-// left. Each batch also carries the health of the readers given to report(): the
+// add() writes the batch once it holds `every` samples; finish() writes what is
+// left, with the final reader health. Each batch also carries the health of the readers given to report(): the
 // consumer's view of the loop topics it reads. Loop thread only; no allocation
 // after the first batch.
 
@@ -77,6 +77,15 @@ class LoopTap {
   /// Writes the samples added since the last batch, if any.
   void flush() {
     if (batch_.samples().empty()) return;
+    write();
+  }
+
+  /// The run's last batch: what is left, and the readers' final health even if no
+  /// sample is left (the last batch may have gone out before the last command came).
+  void finish() { write(); }
+
+ private:
+  void write() {
     batch_.readers().clear();
     for (const auto& [topic, counters] : readers_) batch_.readers().push_back(to_health(topic, *counters));
     publish(writer_, batch_, log_);
@@ -84,6 +93,8 @@ class LoopTap {
     batch_.samples().clear();
   }
 
+
+ public:
   dds::DataWriter* writer() const { return writer_; }
   std::size_t every() const { return every_; }
   const TopicTiming& timing() const { return timing_; }

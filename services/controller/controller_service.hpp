@@ -37,7 +37,7 @@ class ControllerService : public Service {
   void run() override;
   void deactivate() override;
   void flush_taps() override {
-    if (command_tap_) command_tap_->flush();
+    if (command_tap_) command_tap_->finish();
   }
 
  private:

@@ -37,7 +37,7 @@ class EstimatorService : public Service {
   void run() override;
   void deactivate() override;
   void flush_taps() override {
-    if (estimate_tap_) estimate_tap_->flush();
+    if (estimate_tap_) estimate_tap_->finish();
   }
 
  private:

@@ -464,8 +464,8 @@ void PlantService::run() {
 }
 
 void PlantService::flush_taps() {
-  if (measurement_tap_) measurement_tap_->flush();
-  if (truth_tap_) truth_tap_->flush();
+  if (measurement_tap_) measurement_tap_->finish();
+  if (truth_tap_) truth_tap_->finish();
 }
 
 void PlantService::deactivate() {

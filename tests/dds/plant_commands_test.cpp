@@ -25,6 +25,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -156,6 +157,17 @@ TEST_CASE("the plant rejects bad commands without disturbing the run", "[dds][pl
   auto* hb_writer = controller->writer<idl::Heartbeat>();
   controller->reader<idl::JointMeasurement>(&meas_listener);
   controller->reader<idl::GroundTruth>(&truth_listener);
+  // The plant's JointMeasurement tap: every measurement again, in batches, with the
+  // health of the plant's ActuatorCommand reader.
+  std::mutex tap_mutex;
+  std::vector<idl::JointMeasurementTap> taps;
+  TopicListener<idl::JointMeasurementTap> tap_listener(
+      topics::kJointMeasurementTap, log, nullptr,
+      [&](const idl::JointMeasurementTap& b, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(tap_mutex);
+        taps.push_back(b);
+      });
+  controller->reader<idl::JointMeasurementTap>(&tap_listener);
 
   launcher::ChildProcess plant("plant", argv, dir.path / "plant.log");
 
@@ -172,10 +184,12 @@ TEST_CASE("the plant rejects bad commands without disturbing the run", "[dds][pl
 
   std::atomic<bool> never{false};
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> u_s_reported(kSteps);  // JointMeasurement k: u_s[0] the plant took for step k - 1
   for (std::uint64_t k = 0; k < kSteps; ++k) {
     idl::JointMeasurement m;
     INFO("step " << k << "; plant log: " << launcher::tail_of(dir.path / "plant.log", 3));
     REQUIRE(measurements.wait_take(k, m, std::chrono::seconds(20), never));
+    u_s_reported[k] = m.u_s_nm()[0];
     if (k == 10) {  // three bad samples for step 10 from another writer, then the good one
       idl::ActuatorCommand c = command(k);
       c.u_nm({nan, 0.0});
@@ -226,6 +240,33 @@ TEST_CASE("the plant rejects bad commands without disturbing the run", "[dds][pl
   CHECK(plant_log.find("exceeds the saturation level") != std::string::npos);
   CHECK(plant_log.find("beyond 1000 x u_max") != std::string::npos);
   CHECK(plant_log.find("2 steps held") != std::string::npos);
+
+  // Each measurement reports the u_s of the command the plant took for the step
+  // before (the estimator's input); for a held step, the last valid command's.
+  CHECK(u_s_reported[0] == 0.0);
+  for (std::uint64_t k = 1; k < kSteps; ++k) {
+    INFO("measurement " << k);
+    const std::uint64_t taken = (k - 1 == 20 || k - 1 == 30) ? k - 2 : k - 1;
+    CHECK(u_s_reported[k] == Approx(0.01 * static_cast<double>(taken)).margin(1e-15));
+  }
+
+  // The tap carried every measurement in order, and its last batch the plant's
+  // ActuatorCommand reader health: 5 invalid commands, none stale.
+  std::lock_guard<std::mutex> lock(tap_mutex);
+  std::vector<std::uint64_t> ks;
+  for (const auto& b : taps) {
+    CHECK(b.service() == "plant");
+    for (const auto& m : b.samples()) ks.push_back(m.stamp().k());
+  }
+  REQUIRE(ks.size() == kSteps);
+  for (std::uint64_t k = 0; k < kSteps; ++k) CHECK(ks[k] == k);
+  REQUIRE(!taps.empty());
+  REQUIRE(taps.back().readers().size() == 1);
+  const idl::ReaderHealth& h = taps.back().readers()[0];
+  CHECK(h.topic() == topics::kActuatorCommand);
+  CHECK(h.rejected() == 5);
+  CHECK(h.stale() == 0);
+  CHECK(h.samples() == kSteps - 2);  // the two bad ones of the controller are not taken
 }
 
 TEST_CASE("a FaultCommand changes a channel profile at run time and a bad one is refused", "[dds][plant]") {
@@ -370,6 +411,12 @@ TEST_CASE("a SafetyCommand HOLD puts the plant on its hold law at the next step;
     if (held) {
       CHECK(g[k].force_nm()[0] == Approx(hold_force(0)).margin(1e-12));
       CHECK(g[k].force_nm()[1] == Approx(hold_force(1)).margin(1e-12));
+      // The next measurement tells the estimator the hold command was applied, not
+      // the controller's command it ignored.
+      if (k + 1 < kSteps) {
+        CHECK(m[k + 1].u_s_nm()[0] == Approx(hold_force(0)).margin(1e-12));
+        CHECK(m[k + 1].u_s_nm()[1] == Approx(hold_force(1)).margin(1e-12));
+      }
     } else {
       CHECK(g[k].force_nm()[0] == Approx(0.01 * static_cast<double>(k)).margin(1e-15));
     }
