@@ -3,6 +3,7 @@
 // create carry the deadline and lifespan computed from the delay model.
 
 #include "services/common/dds_participant.hpp"
+#include "services/common/loop_tap.hpp"
 #include "services/common/service.hpp"
 
 #include <catch2/catch.hpp>
@@ -114,6 +115,39 @@ TEST_CASE("alarms are kept per id for late consoles; operator requests are never
 
   // A late plant still learns of a HOLD in force.
   CHECK(p.writer<idl::SafetyCommand>()->get_qos().durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+}
+
+TEST_CASE("a loop tap offers the tap deadline, never a lifespan, and keeps 5 s of batches", "[qos][xml][dds]") {
+  TransportOptions t;
+  t.domain_id = kDomain;
+  t.qos_file = kQosFile;
+  t.profile = "ptsurg_test";
+  Participant p("ptsurg_qos_tap_test", t, make_logger("qos_test5", "warn"));
+  auto log = make_logger("qos_test6", "warn");
+
+  // τ in [50, 350] ms at 1 kHz: the command's deadline is 303 ms; its tap writes
+  // every 10 steps, so a batch is due 9 periods later than a sample: 312 ms.
+  const TopicTiming loop = topic_timing(topics::kActuatorCommand, 1e-3, {0.05, 0.35}, 0.002);
+  LoopTap<idl::ActuatorCommand> tap(p, "controller", loop, TimingPolicy{true, true}, *log);
+  CHECK(tap.every() == 10);
+  CHECK(tap.timing().topic == topics::kActuatorCommandTap);
+  const fdds::DataWriterQos q = tap.writer()->get_qos();
+  CHECK(q.deadline().period.to_ns() == 312'000'000);
+  CHECK(q.lifespan().duration == eprosima::fastrtps::c_TimeInfinite);  // a late batch is still every sample
+  CHECK(q.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS);
+  CHECK(q.durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  CHECK(q.history().depth == 500);
+  const fdds::DataReaderQos rq = p.reader<idl::ActuatorCommandTap>(nullptr)->get_qos();
+  CHECK(rq.history().depth == 500);
+  CHECK(rq.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS);
+
+  // Under lockstep (policy off) nothing timed is applied; the batch size follows dt.
+  LoopTap<idl::StateEstimate> lock(p, "estimator", topic_timing(topics::kStateEstimate, 2e-3, {}, 0.0),
+                                   TimingPolicy{false, false}, *log);
+  CHECK(lock.every() == 5);
+  CHECK(lock.writer()->get_qos().deadline().period == eprosima::fastrtps::c_TimeInfinite);
+  CHECK(tap_every(1e-5) == kTapMaxSamples);  // bounded by the IDL's sequence bound
+  CHECK(tap_every(0.5) == 1);
 }
 
 TEST_CASE("a missing profile or file is a clear error", "[qos][xml]") {
