@@ -43,8 +43,9 @@
         old acknowledgement or RESUME
     ptsurg_tap_writer / ptsurg_tap_reader        the loop taps (idl/tap.idl:
         batches of 10 ms of one loop topic, for the supervisor and the recorder):
-        reliable, transient-local, 500 batches (5 s) of history, so that a
-        monitor that falls behind on a loaded host catches up without loss
+        reliable, transient-local, 100 batches (1 s at 1 kHz) of history: the
+        depth the loop topics had when the monitors read them (a restarted
+        supervisor is replayed no more than before; a monitor may fall 1 s behind)
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -188,12 +189,12 @@
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
-          <depth>500</depth>
+          <depth>100</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>500</max_samples>
+          <max_samples>100</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>500</max_samples_per_instance>
+          <max_samples_per_instance>100</max_samples_per_instance>
           <allocated_samples>20</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -215,12 +216,12 @@
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
-          <depth>500</depth>
+          <depth>100</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>500</max_samples>
+          <max_samples>100</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>500</max_samples_per_instance>
+          <max_samples_per_instance>100</max_samples_per_instance>
           <allocated_samples>20</allocated_samples>
         </resourceLimitsQos>
       </topic>

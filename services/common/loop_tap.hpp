@@ -7,12 +7,18 @@
 //   tap.report(measurement_listener_->topic(), measurement_listener_->counters());
 //   ...  publish(estimate_writer_, e, log()); tap.add(e);   // every step
 //   ...  tap.finish();                                       // when the run ends
+//   ...  tap.flush_if_due(monotonic_ns());                   // every few ms, e.g. from StepDriver::watch
 //
-// add() writes the batch once it holds `every` samples; finish() writes what is
-// left, with the final reader health. Each batch also carries the health of the readers given to report(): the
-// consumer's view of the loop topics it reads. Loop thread only; no allocation
-// after the first batch.
+// add() writes the batch once it holds `every` samples (one tap period of the
+// loop); flush_if_due() writes it once its oldest sample is a tap period old, and
+// a batch without samples after two periods without any write, so that the
+// readers' health keeps flowing while the writer's input is silent; finish()
+// writes the last batch (marked `last`) with the final reader health. Each batch
+// carries the health of the readers given to report(): the consumer's view of the
+// loop topics it reads. Not thread-safe: one thread at a time (the services call
+// it under their StepDriver's mutex); no allocation after the first batch.
 
+#include "services/common/clock.hpp"
 #include "services/common/dds_participant.hpp"
 #include "services/common/topic_listener.hpp"
 
@@ -70,42 +76,52 @@ class LoopTap {
   }
 
   void add(const T& sample) {
+    if (batch_.samples().empty()) oldest_ns_ = monotonic_ns();
     batch_.samples().push_back(sample);
-    if (batch_.samples().size() >= every_) flush();
+    if (batch_.samples().size() >= every_) write(false);
   }
 
-  /// Writes the samples added since the last batch, if any.
-  void flush() {
-    if (batch_.samples().empty()) return;
-    write();
+  /// Writes the batch if its oldest sample is a tap period old, or a batch without
+  /// samples if nothing was written for two periods.
+  void flush_if_due(std::int64_t now_ns) {
+    if (finished_) return;
+    constexpr auto period_ns = static_cast<std::int64_t>(kTapPeriod_s * 1e9);
+    if (!batch_.samples().empty() ? now_ns - oldest_ns_ >= period_ns : now_ns - written_ns_ >= 2 * period_ns)
+      write(false);
   }
 
   /// The run's last batch: what is left, and the readers' final health even if no
-  /// sample is left (the last batch may have gone out before the last command came).
-  void finish() { write(); }
-
- private:
-  void write() {
-    batch_.readers().clear();
-    for (const auto& [topic, counters] : readers_) batch_.readers().push_back(to_health(topic, *counters));
-    publish(writer_, batch_, log_);
-    batch_.batch(batch_.batch() + 1);
-    batch_.samples().clear();
+  /// sample is left (the last full batch may have gone out before the last input).
+  void finish() {
+    if (finished_) return;
+    write(true);
+    finished_ = true;
   }
 
-
- public:
   dds::DataWriter* writer() const { return writer_; }
   std::size_t every() const { return every_; }
   const TopicTiming& timing() const { return timing_; }
 
  private:
+  void write(bool last) {
+    batch_.last(last);
+    batch_.readers().clear();
+    for (const auto& [topic, counters] : readers_) batch_.readers().push_back(to_health(topic, *counters));
+    publish(writer_, batch_, log_);
+    batch_.batch(batch_.batch() + 1);
+    batch_.samples().clear();
+    written_ns_ = monotonic_ns();
+  }
+
   std::size_t every_;
   TopicTiming timing_;
   dds::DataWriter* writer_;
   spdlog::logger& log_;
   Batch batch_;
   std::vector<std::pair<std::string, const TopicCounters*>> readers_;
+  std::int64_t oldest_ns_ = 0;   ///< when the oldest sample of the batch was added
+  std::int64_t written_ns_ = monotonic_ns();
+  bool finished_ = false;
 };
 
 }  // namespace ptsurg::services

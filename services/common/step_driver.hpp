@@ -69,10 +69,11 @@ class StepDriver {
 
   /// Run thread: returns true when `done()` holds or `stop` is set; false when no
   /// step was done for `first_timeout` (before the first step) or `step_timeout`
-  /// (after it). Rethrows the exception of a failed step.
-  template <class Done>
+  /// (after it). Rethrows the exception of a failed step. Calls `tick()` at every
+  /// poll (5 ms), under the driver's mutex (e.g. to flush a loop tap on time).
+  template <class Done, class Tick>
   bool watch(Done done, std::chrono::duration<double> first_timeout, std::chrono::duration<double> step_timeout,
-             const std::atomic<bool>& stop) {
+             const std::atomic<bool>& stop, Tick tick) {
     using clock = std::chrono::steady_clock;
     std::uint64_t seen = steps();
     auto since = clock::now();
@@ -90,10 +91,17 @@ class StepDriver {
       } else if (now - since >= (seen == 0 ? first_timeout : step_timeout)) {
         return false;
       }
+      locked(tick);
       // Polled, not notified: a notification per step would wake this thread
       // every period, the very hand-off the driver removes.
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
+  }
+
+  template <class Done>
+  bool watch(Done done, std::chrono::duration<double> first_timeout, std::chrono::duration<double> step_timeout,
+             const std::atomic<bool>& stop) {
+    return watch(done, first_timeout, step_timeout, stop, [] {});
   }
 
  private:

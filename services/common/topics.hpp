@@ -5,7 +5,7 @@
 //   topic                      type               writer        readers
 //   ptsurg/joint_measurement   JointMeasurement   plant         estimator
 //   ptsurg/state_estimate      StateEstimate      estimator     controller
-//   ptsurg/actuator_command    ActuatorCommand    controller    plant, estimator
+//   ptsurg/actuator_command    ActuatorCommand    controller    plant
 //   ptsurg/reference_command   ReferenceCommand   console       controller, supervisor
 //   ptsurg/ground_truth        GroundTruth        plant (sim)   (drills, tests; the monitors read its tap)
 //   ptsurg/tap/<loop topic>    <Type>Tap          its writer    supervisor, recorder (idl/tap.idl)

@@ -149,7 +149,8 @@ void ControllerService::run() {
   driver_.start([this] { advance(); });
   const bool finished = driver_.watch([this] { return next_k_.load() >= steps(); },
                                       std::chrono::duration<double>(options().startup_timeout_s),
-                                      std::chrono::duration<double>(options().step_timeout_s), stop_flag());
+                                      std::chrono::duration<double>(options().step_timeout_s), stop_flag(),
+                                      [this] { command_tap_->flush_if_due(monotonic_ns()); });
   driver_.halt();
   if (finished || stop_requested()) return;
   throw RunError(fmt::format("no state estimate for step {} within {:g} s: is the estimator running?", next_k_.load(),
@@ -157,9 +158,10 @@ void ControllerService::run() {
 }
 
 void ControllerService::deactivate() {
-  log().info("{} commands published ({} non-finite); estimates {} taken, {} dropped", steps_done_, non_finite_,
+  log().info("{} commands published ({} non-finite); estimates {} taken, {} rejected, {} stale", steps_done_, non_finite_,
              estimate_listener_ ? estimate_listener_->counters().samples.load() : 0,
-             estimate_listener_ ? estimate_listener_->counters().rejected.load() : 0);
+             estimate_listener_ ? estimate_listener_->counters().rejected.load() : 0,
+             estimate_listener_ ? estimate_listener_->counters().stale.load() : 0);
 }
 
 int controller_main(int argc, char** argv) {

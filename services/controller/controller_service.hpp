@@ -37,6 +37,7 @@ class ControllerService : public Service {
   void run() override;
   void deactivate() override;
   void flush_taps() override {
+    driver_.halt();  // no step after this, even if run() ended by an exception
     if (command_tap_) command_tap_->finish();
   }
 

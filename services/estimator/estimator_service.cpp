@@ -111,7 +111,8 @@ void EstimatorService::run() {
   driver_.start([this] { advance(); });
   const bool finished = driver_.watch([this] { return next_k_.load() >= steps(); },
                                       std::chrono::duration<double>(options().startup_timeout_s),
-                                      std::chrono::duration<double>(options().step_timeout_s), stop_flag());
+                                      std::chrono::duration<double>(options().step_timeout_s), stop_flag(),
+                                      [this] { estimate_tap_->flush_if_due(monotonic_ns()); });
   driver_.halt();
   if (finished || stop_requested()) return;
   throw RunError(fmt::format("no measurement for step {} within {:g} s: is the plant running?", next_k_.load(),

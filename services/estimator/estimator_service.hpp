@@ -37,6 +37,7 @@ class EstimatorService : public Service {
   void run() override;
   void deactivate() override;
   void flush_taps() override {
+    driver_.halt();  // no step after this, even if run() ended by an exception
     if (estimate_tap_) estimate_tap_->finish();
   }
 

@@ -41,10 +41,11 @@ Verdict PlantService::check_command_sample(const idl::ActuatorCommand& c, const 
   if (std::string reason = check_command(c, s.sim.dt_s, s.channels.u_max_nm); !reason.empty()) {
     // A bad command from the controller for the step the plant waits for: hold the
     // last valid command instead of waiting. From any other writer: just drop it.
-    if (controller_writer_ && *controller_writer_ == info.publication_handle && c.stamp().k() == awaited)
-    {
+    if (controller_writer_ && *controller_writer_ == info.publication_handle && c.stamp().k() == awaited) {
+      ++commands_rejected_;  // before the poke: GroundTruth k, written by it, counts this one
       rejected_.put(c.stamp().k(), true);
       if (options().clock == ClockMode::kLockstep) driver_.poke();
+      return reason;
     }
     ++commands_rejected_;
     return reason;
@@ -373,6 +374,7 @@ void PlantService::advance_lockstep() {
 void PlantService::run_lockstep() {
   const double dt = scenario().sim.dt_s;
   const auto step_timeout = std::chrono::duration<double>(options().step_timeout_s);
+  if (steps() == 0) return;
   begin_step(0);
   driver_.start([this] { advance_lockstep(); });
   while (!stop_requested() && step_k_.load() < steps()) {
@@ -464,6 +466,7 @@ void PlantService::run() {
 }
 
 void PlantService::flush_taps() {
+  driver_.halt();  // no step after this, even if run() ended by an exception
   if (measurement_tap_) measurement_tap_->finish();
   if (truth_tap_) truth_tap_->finish();
 }

@@ -127,7 +127,7 @@ class PlantService : public Service {
   std::mutex safety_mutex_;
   std::vector<idl::SafetyCommand> pending_safety_;  ///< from the listener, applied by the step loop
   std::atomic<bool> safety_pending_{false};         ///< pending_safety_ is not empty
-  idl::PlantMode mode_ = idl::PLANT_MODE_RUN;       ///< step loop only
+  idl::PlantMode mode_ = idl::PLANT_MODE_RUN;       ///< the stepping thread only (lockstep: under driver_)
   std::unique_ptr<core::safety::HoldLaw> hold_law_;
   core::Vec2 last_y_ = core::Vec2::Zero();          ///< the measurement of the current step
   std::int64_t last_valid_command_ns_ = 0;          ///< realtime: when the last valid command arrived

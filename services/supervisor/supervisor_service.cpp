@@ -112,7 +112,7 @@ const SupervisorService::StepTrack* SupervisorService::watch_loop(const TopicTim
           return fmt::format("a tap from '{}', not from the {}", b.service().to_string(), service);
         return {};
       },
-      [this, track, topic, check, handle](const Tap& b, const dds::SampleInfo&) {
+      [this, track, topic, check, handle](const Tap& b, const dds::SampleInfo& info) {
         const auto batch = static_cast<std::int64_t>(b.batch());
         if (batch > track->last_batch + 1) track->batches_lost += static_cast<std::uint64_t>(batch - track->last_batch - 1);
         track->last_batch = std::max(track->last_batch, batch);
@@ -141,9 +141,15 @@ const SupervisorService::StepTrack* SupervisorService::watch_loop(const TopicTim
           }
           handle(sample);
         }
-        std::lock_guard<std::mutex> lock(health_mutex_);
-        for (const idl::ReaderHealth& h : b.readers())
-          consumer_reports_[h.topic().to_string()][b.service().to_string()] = h;
+        {
+          // Keyed by the tap's writer: a restarted consumer counts from 0 again, and
+          // its predecessor's counts must not hide its first misses.
+          const eprosima::fastrtps::rtps::octet* handle = info.publication_handle.value;
+          const std::string writer(reinterpret_cast<const char*>(handle), 16);
+          std::lock_guard<std::mutex> lock(health_mutex_);
+          for (const idl::ReaderHealth& h : b.readers()) consumer_reports_[h.topic().to_string()][writer] = h;
+        }
+        if (b.last()) track->ended = true;
       });
   w->counters = &listener->counters();
   const TopicTiming tap = tap_timing(timing, w->tap_topic, tap_every(timing.period_s));
@@ -227,7 +233,7 @@ void SupervisorService::activate() {
         alive("controller");
         into_step(c.stamp().k(), [&c](StepSamples& st) { st.command = c; });
       });
-  watch_loop<idl::GroundTruth>(
+  truth_track_ = watch_loop<idl::GroundTruth>(
       timing_[3], "plant",
       [dt, in_run](const idl::GroundTruth& g) { return in_run(g.stamp().k(), check_stamp(g.stamp(), dt)); },
       [into_step](const idl::GroundTruth& g) { into_step(g.stamp().k(), [&g](StepSamples& st) { st.truth = g; }); });
@@ -314,16 +320,21 @@ void SupervisorService::process_ready_steps(std::int64_t now_ns) {
     std::lock_guard<std::mutex> lock(inbox_mutex_);
     const bool truth_published = watches_.size() > 3 && watches_[3]->counters->matched.load() > 0;
     const std::int64_t wait_ns = options().clock == ClockMode::kLockstep ? kLockstepStepWaitNs : kStepWaitNs;
-    auto past = [](const std::optional<std::uint64_t>& newest, std::uint64_t k) { return newest && *newest > k; };
+    // A topic has moved past step k, or ended (its writer's last batch came):
+    // nothing more of step k will come on it.
+    auto past = [](const std::optional<std::uint64_t>& newest, std::uint64_t k, const StepTrack* track) {
+      return (newest && *newest > k) || track->ended.load();
+    };
     while (!pending_.empty()) {
       auto it = pending_.begin();
       const std::uint64_t k = it->first;
       const StepSamples& st = it->second;
       const bool complete = st.estimate && st.command && (st.truth || !truth_published);
       // Every topic has delivered step k or moved past it: nothing more will come.
-      const bool settled = (st.estimate || past(newest_estimate_, k)) && (st.command || past(newest_command_, k)) &&
-                           (st.truth || !truth_published || past(newest_truth_, k));
-      if (!complete && !settled && now_ns - st.first_ns < wait_ns && !plant_done_.load()) break;
+      const bool settled = (st.estimate || past(newest_estimate_, k, estimate_track_)) &&
+                           (st.command || past(newest_command_, k, command_track_)) &&
+                           (st.truth || !truth_published || past(newest_truth_, k, truth_track_));
+      if (!complete && !settled && now_ns - st.first_ns < wait_ns) break;
       last_k_ = it->first;
       ready.emplace_back(it->first, std::move(it->second));
       pending_.erase(it);
@@ -525,12 +536,23 @@ void SupervisorService::run() {
     drain_requests();
     tick(now);
   }
-  // Let the last samples of the other topics arrive, and process them.
-  for (int i = 0; i < 10 && !stop_requested(); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  // The plant has finished: the estimator's and the controller's last batches may
+  // still be on their way (they come from other writers). Process until every
+  // loop topic has ended and no step is pending, or for at most 2 s.
+  const std::int64_t until = monotonic_ns() + 2'000'000'000;
+  for (;;) {
     process_ready_steps(monotonic_ns());
     drain_requests();
+    bool pending = false;
+    {
+      std::lock_guard<std::mutex> lock(inbox_mutex_);
+      pending = !pending_.empty();
+    }
+    const bool ended = estimate_track_->ended && command_track_->ended && truth_track_->ended;
+    if ((ended && !pending) || stop_requested() || monotonic_ns() >= until) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
+  process_ready_steps(std::numeric_limits<std::int64_t>::max());  // whatever is left, as it is
 }
 
 void SupervisorService::snapshot_at_finish() {
@@ -549,16 +571,18 @@ std::string SupervisorService::report_json() const {
     const Watch& w = *wp;
     const TopicCounters& c = *w.counters;
     if (w.steps) {
-      // A loop topic: its samples from the tap; lost samples, deadline misses and
-      // liveliness changes as its consumers' readers report them; and the tap's own.
+      // A loop topic: its samples from the tap; rejected (invalid), stale and lost
+      // samples, deadline misses and liveliness changes as its consumers' readers
+      // report them; the tap's samples that failed this supervisor's own checks
+      // (rejected_in_tap: a bad sample is usually in both); and the tap's own health.
       const StepTrack& st = *w.steps;
       const ConsumerHealth h = consumer_health(w.topic);
       out += fmt::format(
-          "{}\n    \"{}\": {{\"samples\": {}, \"rejected\": {}, \"stale\": {}, \"lost\": {}, \"step_gaps\": {}, "
+          "{}\n    \"{}\": {{\"samples\": {}, \"rejected\": {}, \"rejected_in_tap\": {}, \"stale\": {}, \"lost\": {}, \"step_gaps\": {}, "
           "\"out_of_order\": {}, \"deadline_missed\": {}, \"liveliness_changes\": {}, "
           "\"tap\": {{\"topic\": \"{}\", \"batches\": {}, \"batches_lost\": {}, \"rejected\": {}, \"lost\": {}, "
           "\"deadline_missed\": {}, \"incompatible_qos\": {}}}}}",
-          first ? "" : ",", w.topic, st.samples.load(), st.rejected.load() + h.rejected, h.stale, h.lost, st.gaps.load(),
+          first ? "" : ",", w.topic, st.samples.load(), h.rejected, st.rejected.load(), h.stale, h.lost, st.gaps.load(),
           st.out_of_order.load(), h.deadline_missed, h.liveliness_changes, w.tap_topic, c.samples.load(),
           st.batches_lost.load(), c.rejected.load(), c.lost.load(), deadline_missed(w), c.incompatible_qos.load());
     } else {

@@ -10,12 +10,13 @@
 // delays of GroundTruth k (the samples' age; simulation) and the per-topic
 // deadline-miss and invalid-sample counters: a loop topic's deadline misses are
 // those its consumers' readers report in their taps (the estimator's for
-// JointMeasurement, the controller's for StateEstimate, the plant's and the
-// estimator's for ActuatorCommand), its invalid samples those the consumers
+// JointMeasurement, the controller's for StateEstimate, the plant's for
+// ActuatorCommand), its invalid samples those the consumers
 // rejected plus those this supervisor's own checks reject. A step is processed
 // when its estimate, command and truth are in, or when every one of those topics
-// has either delivered it or moved past it, or 50 ms (wall; 500 ms under
-// lockstep) after its first sample.
+// has either delivered it, moved past it or ended (its writer's last batch), or
+// 50 ms (wall; 500 ms under lockstep) after its first sample. After the plant's
+// FINISHED it goes on until every loop topic has ended (at most 2 s).
 // Its time is the loop's, t_k = k·dt, so alarms carry the times `ptsurg sim`
 // gives them. Between steps (a stalled lockstep loop, a dead plant) it steps
 // every 10 ms at the last t_k with no samples, so that liveness keeps being
@@ -47,7 +48,7 @@
 // the launcher's start-up waits, not by a never-appeared alarm.
 // Ends when the plant reports FINISHED / STOPPED / FAULT, or on SIGINT/SIGTERM.
 //
-// Inputs:  every ptsurg topic
+// Inputs:  the four loop taps (ptsurg/tap/*) and every other ptsurg topic
 // Outputs: ptsurg/alarm, ptsurg/safety_command, ptsurg/heartbeat; the journal; the report
 
 #include "safety_journal/journaled_supervisor.hpp"
@@ -84,6 +85,7 @@ class SupervisorService : public Service {
     std::atomic<std::uint64_t> rejected{0};    ///< of which failed this supervisor's checks
     std::int64_t last_batch = -1;
     std::atomic<std::uint64_t> batches_lost{0};  ///< gaps in the tap's batch numbers
+    std::atomic<bool> ended{false};              ///< the writer's last batch has come
   };
   /// What the consumers of a loop topic report about it, summed over them.
   struct ConsumerHealth {
@@ -164,8 +166,11 @@ class SupervisorService : public Service {
   const StepTrack* measurement_track_ = nullptr;
   const StepTrack* estimate_track_ = nullptr;
   const StepTrack* command_track_ = nullptr;
+  const StepTrack* truth_track_ = nullptr;
   mutable std::mutex health_mutex_;
-  /// loop topic -> reporting service -> its reader's counters (the last tap received)
+  /// loop topic -> reporting writer (its service's tap writer; a restarted service
+  /// is a new one) -> its reader's counters, from the last tap received. The sum
+  /// over writers never decreases: a dead incarnation's counts stay in it.
   std::map<std::string, std::map<std::string, idl::ReaderHealth>> consumer_reports_;
 
   std::mutex inbox_mutex_;

@@ -107,10 +107,14 @@ struct PlantBus {
     cmd_writer = controller->writer<idl::ActuatorCommand>();
     hb_writer = controller->writer<idl::Heartbeat>();
     controller->reader<idl::JointMeasurement>(&meas_listener);
-    controller->reader<idl::GroundTruth>(&truth_listener);
+    truth_reader = controller->reader<idl::GroundTruth>(&truth_listener);
   }
-  /// The plant starts its loop once "controller" reports READY.
+  /// The plant starts its loop once "controller" reports READY: after this test's
+  /// GroundTruth reader has matched (the plant writes GroundTruth only while read).
   void announce_ready() {
+    for (int i = 0; i < 2000 && matched_count(truth_reader) == 0; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    REQUIRE(matched_count(truth_reader) > 0);
     idl::Heartbeat hb;
     hb.service("controller");
     hb.state(idl::SERVICE_STATE_READY);
@@ -127,6 +131,7 @@ struct PlantBus {
   std::unique_ptr<Participant> controller;  // after the listeners: destroyed before them
   eprosima::fastdds::dds::DataWriter* cmd_writer = nullptr;
   eprosima::fastdds::dds::DataWriter* hb_writer = nullptr;
+  eprosima::fastdds::dds::DataReader* truth_reader = nullptr;
 };
 
 }  // namespace
@@ -156,7 +161,7 @@ TEST_CASE("the plant rejects bad commands without disturbing the run", "[dds][pl
   auto* bad_writer = intruder->writer<idl::ActuatorCommand>();
   auto* hb_writer = controller->writer<idl::Heartbeat>();
   controller->reader<idl::JointMeasurement>(&meas_listener);
-  controller->reader<idl::GroundTruth>(&truth_listener);
+  auto* truth_reader = controller->reader<idl::GroundTruth>(&truth_listener);
   // The plant's JointMeasurement tap: every measurement again, in batches, with the
   // health of the plant's ActuatorCommand reader.
   std::mutex tap_mutex;
@@ -172,8 +177,12 @@ TEST_CASE("the plant rejects bad commands without disturbing the run", "[dds][pl
   launcher::ChildProcess plant("plant", argv, dir.path / "plant.log");
 
   // Both writers must reach the plant before it starts (it starts on the heartbeat).
-  for (int i = 0; i < 2000 && (matched_count(cmd_writer) == 0 || matched_count(bad_writer) == 0); ++i)
+  // And GroundTruth is written only while read: its reader must have matched too.
+  for (int i = 0; i < 2000 && (matched_count(cmd_writer) == 0 || matched_count(bad_writer) == 0 ||
+                               matched_count(truth_reader) == 0);
+       ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  REQUIRE(matched_count(truth_reader) > 0);
   REQUIRE(matched_count(cmd_writer) > 0);
   REQUIRE(matched_count(bad_writer) > 0);
 
@@ -233,6 +242,9 @@ TEST_CASE("the plant rejects bad commands without disturbing the run", "[dds][pl
   }
   CHECK(g[9].commands_rejected() == 0);
   CHECK(g[10].commands_rejected() == 3);
+  CHECK(g[19].commands_rejected() == 3);
+  CHECK(g[20].commands_rejected() == 4);  // its own step's GroundTruth counts the controller's bad command
+  CHECK(g[30].commands_rejected() == 5);
   CHECK(g[kSteps - 1].commands_rejected() == 5);
   const std::string plant_log = launcher::tail_of(dir.path / "plant.log", 200);
   CHECK(plant_log.find("u_nm is not finite") != std::string::npos);

@@ -117,7 +117,7 @@ TEST_CASE("alarms are kept per id for late consoles; operator requests are never
   CHECK(p.writer<idl::SafetyCommand>()->get_qos().durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
 }
 
-TEST_CASE("a loop tap offers the tap deadline, never a lifespan, and keeps 5 s of batches", "[qos][xml][dds]") {
+TEST_CASE("a loop tap offers the tap deadline, never a lifespan, and keeps 1 s of batches", "[qos][xml][dds]") {
   TransportOptions t;
   t.domain_id = kDomain;
   t.qos_file = kQosFile;
@@ -136,9 +136,9 @@ TEST_CASE("a loop tap offers the tap deadline, never a lifespan, and keeps 5 s o
   CHECK(q.lifespan().duration == eprosima::fastrtps::c_TimeInfinite);  // a late batch is still every sample
   CHECK(q.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS);
   CHECK(q.durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
-  CHECK(q.history().depth == 500);
+  CHECK(q.history().depth == 100);
   const fdds::DataReaderQos rq = p.reader<idl::ActuatorCommandTap>(nullptr)->get_qos();
-  CHECK(rq.history().depth == 500);
+  CHECK(rq.history().depth == 100);
   CHECK(rq.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS);
 
   // Under lockstep (policy off) nothing timed is applied; the batch size follows dt.

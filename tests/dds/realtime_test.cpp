@@ -16,6 +16,8 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <iterator>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -98,8 +100,14 @@ TEST_CASE("a realtime run at 1 kHz tracks like the simulator", "[dds][launch][re
     INFO(topic << " in the supervisor's report");
     CHECK(r.supervisor_report.find(fmt::format("\"{}\": {{\"samples\": 2000,", topic)) != std::string::npos);
   }
-  CHECK(r.supervisor_report.find("\"incompatible_qos\": 1") == std::string::npos);
-  CHECK(r.supervisor_report.find("\"batches_lost\": 0") != std::string::npos);
+  // No endpoint of the supervisor met an incompatible offer, and no tap lost a batch.
+  const std::regex incompatible("\"incompatible_qos\": [1-9]"), lost("\"batches_lost\": [1-9]"),
+      taps("\"batches_lost\": 0");
+  CHECK_FALSE(std::regex_search(r.supervisor_report, incompatible));
+  CHECK_FALSE(std::regex_search(r.supervisor_report, lost));
+  const auto n_taps = std::distance(std::sregex_iterator(r.supervisor_report.begin(), r.supervisor_report.end(), taps),
+                                    std::sregex_iterator());
+  CHECK(n_taps == 4);
 }
 
 TEST_CASE("the services apply QoS that follows a changed delay model", "[dds][launch][qos]") {
