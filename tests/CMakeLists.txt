@@ -31,3 +31,9 @@ foreach(script ${PTSURG_CLI_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:ptsurg> ${PROJECT_SOURCE_DIR})
 endforeach()
+
+# catch_discover_tests turns a ';' in a TEST_CASE name into a list separator: ctest
+# then runs a truncated filter that matches no test and "passes" without running
+# anything. Four tests were silently skipped that way; this keeps it from recurring.
+add_test(NAME tests.no_semicolon_in_test_case_names
+         COMMAND bash -c "! grep -rnE 'TEST_CASE\\(\"[^\"]*;' '${CMAKE_CURRENT_SOURCE_DIR}'")

@@ -21,6 +21,7 @@
 #include <catch2/catch.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -365,7 +366,7 @@ TEST_CASE("a FaultCommand changes a channel profile at run time and a bad one is
   CHECK(plant_log.find("fault commands: 2 applied, 1 refused") != std::string::npos);
 }
 
-TEST_CASE("a SafetyCommand HOLD puts the plant on its hold law at the next step; RESUME gives control back",
+TEST_CASE("a SafetyCommand HOLD puts the plant on its hold law at the next step, and RESUME gives control back",
           "[dds][plant][hold]") {
   constexpr int kHoldDomain = 52;
   PlantBus bus(kHoldDomain, "plant_hold_test");
@@ -436,4 +437,59 @@ TEST_CASE("a SafetyCommand HOLD puts the plant on its hold law at the next step;
   const std::string plant_log = launcher::tail_of(dir.path / "plant.log", 200);
   CHECK(plant_log.find("HOLD from supervisor (alarm 1234abcd)") != std::string::npos);
   CHECK(plant_log.find("RESUME by supervisor") != std::string::npos);
+}
+
+TEST_CASE("under lockstep, a command that does not come within the step timeout holds the plant, and a late one is "
+          "dropped",
+          "[dds][plant][hold]") {
+  constexpr int kStallDomain = 53;
+  PlantBus bus(kStallDomain, "plant_stall_test");
+  auto [dir, t, log, measurements, truths] = std::tie(bus.dir, bus.t, bus.log, bus.measurements, bus.truths);
+  std::vector<std::string> argv = plant_argv(kStallDomain, t.qos_file);
+  const auto timeout = std::find(argv.begin(), argv.end(), "--step-timeout-s");
+  REQUIRE(timeout + 1 < argv.end());
+  *(timeout + 1) = "0.3";
+  launcher::ChildProcess plant("plant", argv, dir.path / "plant.log");
+  for (int i = 0; i < 2000 && matched_count(bus.cmd_writer) == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  REQUIRE(matched_count(bus.cmd_writer) > 0);
+  bus.announce_ready();
+
+  // Commands for steps 0..4; none for step 5 until the plant has held by itself,
+  // then a late one for step 5; no more after it.
+  std::atomic<bool> never{false};
+  std::vector<idl::JointMeasurement> m(kSteps);
+  for (std::uint64_t k = 0; k < 6; ++k) {
+    INFO("step " << k << "; plant log: " << launcher::tail_of(dir.path / "plant.log", 3));
+    REQUIRE(measurements.wait_take(k, m[k], std::chrono::seconds(20), never));
+    if (k < 5) {
+      idl::ActuatorCommand c = command(k);
+      bus.cmd_writer->write(&c);
+    }
+  }
+  REQUIRE(measurements.wait_take(6, m[6], std::chrono::seconds(20), never));  // after the 0.3 s timeout
+  idl::ActuatorCommand late = command(5);
+  bus.cmd_writer->write(&late);
+  for (std::uint64_t k = 7; k < kSteps; ++k) {
+    INFO("step " << k);
+    REQUIRE(measurements.wait_take(k, m[k], std::chrono::seconds(20), never));  // the held plant runs on by itself
+  }
+  std::vector<idl::GroundTruth> g(kSteps);
+  for (std::uint64_t k = 0; k < kSteps; ++k) REQUIRE(truths.wait_take(k, g[k], std::chrono::seconds(10), never));
+  const auto status = plant.wait_for(std::chrono::seconds(10));
+  REQUIRE(status);
+  CHECK(status->ok());
+
+  for (std::uint64_t k = 0; k < kSteps; ++k) {
+    INFO("step " << k);
+    CHECK(m[k].mode() == (k <= 5 ? idl::PLANT_MODE_RUN : idl::PLANT_MODE_HOLD_COMMAND_DEADLINE));
+    CHECK(g[k].command_held() == (k >= 5));
+  }
+  // Step 5 ran on the hold law (the plant holds from the step whose command is
+  // missing), not on the late command of step 5 (0.05 N m).
+  CHECK(g[5].force_nm()[0] != Approx(0.05).margin(1e-9));
+  CHECK(g[6].force_nm()[0] == Approx(g[5].force_nm()[0]).margin(1e-12));
+  const std::string plant_log = launcher::tail_of(dir.path / "plant.log", 200);
+  CHECK(plant_log.find("no command for step 5 within 0.3 s") != std::string::npos);
+  CHECK(plant_log.find("1 safe holds (ended in HOLD)") != std::string::npos);
 }

@@ -93,7 +93,7 @@ TEST_CASE("loop endpoints get the computed deadline and lifespan and the static 
   CHECK(hb->get_qos().deadline().period == eprosima::fastrtps::c_TimeInfinite);
 }
 
-TEST_CASE("alarms are kept per id for late consoles; operator requests are never replayed", "[qos][xml][dds]") {
+TEST_CASE("alarms are kept per id for late consoles, and operator requests are never replayed", "[qos][xml][dds]") {
   TransportOptions t;
   t.domain_id = kDomain;
   t.qos_file = kQosFile;

@@ -71,7 +71,7 @@ TEST_CASE("the fault-free step scenario raises no control alarm over DDS", "[dds
   for (const auto& a : r.metrics.alarms) CHECK(a.kind != "control");
 }
 
-TEST_CASE("a late console gets the open alarms; a restarted supervisor publishes its latched alarms again",
+TEST_CASE("a late console gets the open alarms, and a restarted supervisor publishes its latched alarms again",
           "[dds][supervisor][journal]") {
   TempDir tmp;
   TestConsole console(133, "console_restart");

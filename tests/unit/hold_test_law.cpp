@@ -91,7 +91,7 @@ TEST_CASE("the hold law brings a moving robot to rest at the held posture under 
   CHECK(r.u_peak <= s.channels.u_max_nm.maxCoeff() + 1e-12);
 }
 
-TEST_CASE("with an exact model the hold is exact; a constant actuator fault leaves the predicted offset", "[hold]") {
+TEST_CASE("with an exact model the hold is exact, and a constant actuator fault leaves the predicted offset", "[hold]") {
   const sim::Scenario s = ptsurg::config::load_scenario(kScenario, {});
   const HoldRun exact = run_hold(s.robot, s.robot, 0.35, 0.2, Vec2::Zero(), 20.0);
   REQUIRE(exact.finite);
