@@ -168,6 +168,16 @@ int Service::lifecycle() {
   return kExitOk;
 }
 
+void Service::drive(StepDriver& driver, std::function<void()> advance, std::function<bool()> done,
+                    std::function<void()> tick, const std::function<std::string(double)>& stalled) {
+  driver.start(std::move(advance));
+  const bool finished = driver.watch(done, std::chrono::duration<double>(options_.startup_timeout_s),
+                                     std::chrono::duration<double>(options_.step_timeout_s), stop_flag(), tick);
+  driver.halt();
+  if (finished || stop_requested()) return;
+  throw RunError(stalled(driver.steps() == 0 ? options_.startup_timeout_s : options_.step_timeout_s));
+}
+
 void Service::flush_taps_quietly() {
   try {
     flush_taps();

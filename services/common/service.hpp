@@ -23,6 +23,7 @@
 
 #include "core/sim/scenario.hpp"
 #include "services/common/dds_participant.hpp"
+#include "services/common/step_driver.hpp"
 #include "services/common/timing_qos.hpp"
 
 #include <CLI/CLI.hpp>
@@ -31,6 +32,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -110,6 +112,13 @@ class Service {
   /// Timing policy of the loop topics: applied under realtime; under lockstep
   /// sim time is not wall time, so deadline and lifespan are logged, not applied.
   TimingPolicy timing_policy() const;
+
+  /// The run of a service stepped by its listeners (step_driver.hpp): starts `driver`
+  /// on `advance`, watches it until `done()` (or a stop), calling `tick` at every
+  /// poll, and halts it. A stall — no step for --startup-timeout-s before the first
+  /// one, --step-timeout-s after — throws RunError(stalled(seconds waited)).
+  void drive(StepDriver& driver, std::function<void()> advance, std::function<bool()> done,
+             std::function<void()> tick, const std::function<std::string(double)>& stalled);
 
   /// Publishes a lifecycle transition on the heartbeat topic.
   void set_state(idl::ServiceState state, const std::string& detail = "");

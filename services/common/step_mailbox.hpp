@@ -102,17 +102,6 @@ class StepMailbox {
     }
   }
 
-  /// The newest step stored so far (taken or not) and its value, if any, without taking it.
-  bool peek_newest(T& out, std::uint64_t& k) const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!newest_) return false;
-    const Slot& s = slots_[*newest_ % slots_.size()];
-    if (s.k != *newest_) return false;
-    out = s.value;
-    k = s.k;
-    return true;
-  }
-
  private:
   struct Slot {
     bool full = false;

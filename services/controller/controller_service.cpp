@@ -146,15 +146,13 @@ void ControllerService::advance() {
 void ControllerService::run() {
   set_state(idl::SERVICE_STATE_RUNNING);
   // The steps run in the listener that delivers the estimate (step_driver.hpp).
-  driver_.start([this] { advance(); });
-  const bool finished = driver_.watch([this] { return next_k_.load() >= steps(); },
-                                      std::chrono::duration<double>(options().startup_timeout_s),
-                                      std::chrono::duration<double>(options().step_timeout_s), stop_flag(),
-                                      [this] { command_tap_->flush_if_due(monotonic_ns()); });
-  driver_.halt();
-  if (finished || stop_requested()) return;
-  throw RunError(fmt::format("no state estimate for step {} within {:g} s: is the estimator running?", next_k_.load(),
-                             driver_.steps() == 0 ? options().startup_timeout_s : options().step_timeout_s));
+  drive(
+      driver_, [this] { advance(); }, [this] { return next_k_.load() >= steps(); },
+      [this] { command_tap_->flush_if_due(monotonic_ns()); },
+      [this](double waited_s) {
+        return fmt::format("no state estimate for step {} within {:g} s: is the estimator running?", next_k_.load(),
+                           waited_s);
+      });
 }
 
 void ControllerService::deactivate() {

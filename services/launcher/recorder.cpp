@@ -29,6 +29,18 @@ void Recorder::record(StepRecord<T>& rec, const std::vector<T>& batch) {
   }
 }
 
+template <class T>
+void Recorder::record_tap(StepRecord<T>& rec) {
+  // The loop's samples come in the services' taps (idl/tap.idl), not from the loop
+  // topics themselves: the loop's hops carry no monitor traffic.
+  using Tap = typename TapOf<T>::type;
+  auto listener = std::make_unique<TopicListener<Tap>>(
+      TopicTraits<Tap>::name, log_, nullptr,
+      [this, &rec](const Tap& b, const dds::SampleInfo&) { record(rec, b.samples()); });
+  loop_readers_.push_back(participant_->reader<Tap>(listener.get()));
+  tap_listeners_.push_back(std::move(listener));
+}
+
 Recorder::Recorder(const TransportOptions& transport, std::size_t steps, std::shared_ptr<spdlog::logger> log)
     : log_(std::move(log)),
       meas_(std::make_unique<StepRecord<idl::JointMeasurement>>(steps)),
@@ -38,18 +50,6 @@ Recorder::Recorder(const TransportOptions& transport, std::size_t steps, std::sh
   participant_ = std::make_unique<Participant>("ptsurg_launcher", transport, log_);
   // The loop's samples come in the services' taps (idl/tap.idl), not from the loop
   // topics themselves: the loop's hops carry no monitor traffic.
-  meas_listener_ = std::make_unique<TopicListener<idl::JointMeasurementTap>>(
-      topics::kJointMeasurementTap, log_, nullptr,
-      [this](const idl::JointMeasurementTap& b, const dds::SampleInfo&) { record(*meas_, b.samples()); });
-  est_listener_ = std::make_unique<TopicListener<idl::StateEstimateTap>>(
-      topics::kStateEstimateTap, log_, nullptr,
-      [this](const idl::StateEstimateTap& b, const dds::SampleInfo&) { record(*est_, b.samples()); });
-  cmd_listener_ = std::make_unique<TopicListener<idl::ActuatorCommandTap>>(
-      topics::kActuatorCommandTap, log_, nullptr,
-      [this](const idl::ActuatorCommandTap& b, const dds::SampleInfo&) { record(*cmd_, b.samples()); });
-  truth_listener_ = std::make_unique<TopicListener<idl::GroundTruthTap>>(
-      topics::kGroundTruthTap, log_, nullptr,
-      [this](const idl::GroundTruthTap& b, const dds::SampleInfo&) { record(*truth_, b.samples()); });
   heartbeat_listener_ = std::make_unique<TopicListener<idl::Heartbeat>>(
       topics::kHeartbeat, log_, nullptr, [this](const idl::Heartbeat& hb, const dds::SampleInfo&) {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -59,10 +59,10 @@ Recorder::Recorder(const TransportOptions& transport, std::size_t steps, std::sh
         s.pid = hb.pid();
         s.last_k = hb.stamp().k();
       });
-  loop_readers_.push_back(participant_->reader<idl::JointMeasurementTap>(meas_listener_.get()));
-  loop_readers_.push_back(participant_->reader<idl::StateEstimateTap>(est_listener_.get()));
-  loop_readers_.push_back(participant_->reader<idl::ActuatorCommandTap>(cmd_listener_.get()));
-  loop_readers_.push_back(participant_->reader<idl::GroundTruthTap>(truth_listener_.get()));
+  record_tap(*meas_);
+  record_tap(*est_);
+  record_tap(*cmd_);
+  record_tap(*truth_);
   participant_->reader<idl::Heartbeat>(heartbeat_listener_.get());
   heartbeat_writer_ = participant_->writer<idl::Heartbeat>();
   announce(idl::SERVICE_STATE_ACTIVE);

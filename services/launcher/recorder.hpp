@@ -66,6 +66,9 @@ class Recorder {
  private:
   template <class T>
   void record(StepRecord<T>& rec, const std::vector<T>& batch);
+  /// A reader of T's tap that records its batches into `rec`.
+  template <class T>
+  void record_tap(StepRecord<T>& rec);
 
   std::shared_ptr<spdlog::logger> log_;
   std::unique_ptr<Participant> participant_;
@@ -76,10 +79,7 @@ class Recorder {
   std::unique_ptr<StepRecord<idl::GroundTruth>> truth_;
   std::map<std::string, ServiceSeen> services_;
 
-  std::unique_ptr<TopicListener<idl::JointMeasurementTap>> meas_listener_;
-  std::unique_ptr<TopicListener<idl::StateEstimateTap>> est_listener_;
-  std::unique_ptr<TopicListener<idl::ActuatorCommandTap>> cmd_listener_;
-  std::unique_ptr<TopicListener<idl::GroundTruthTap>> truth_listener_;
+  std::vector<std::unique_ptr<dds::DataReaderListener>> tap_listeners_;
   std::unique_ptr<TopicListener<idl::Heartbeat>> heartbeat_listener_;
   std::vector<dds::DataReader*> loop_readers_;
   dds::DataWriter* heartbeat_writer_ = nullptr;

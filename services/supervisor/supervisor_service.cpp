@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <fstream>
@@ -144,8 +145,9 @@ const SupervisorService::StepTrack* SupervisorService::watch_loop(const TopicTim
         {
           // Keyed by the tap's writer: a restarted consumer counts from 0 again, and
           // its predecessor's counts must not hide its first misses.
-          const eprosima::fastrtps::rtps::octet* handle = info.publication_handle.value;
-          const std::string writer(reinterpret_cast<const char*>(handle), 16);
+          WriterKey writer;
+          const eprosima::fastrtps::rtps::octet* raw = info.publication_handle.value;
+          std::copy(raw, raw + writer.size(), writer.begin());
           std::lock_guard<std::mutex> lock(health_mutex_);
           for (const idl::ReaderHealth& h : b.readers()) consumer_reports_[h.topic().to_string()][writer] = h;
         }

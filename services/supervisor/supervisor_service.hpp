@@ -55,6 +55,7 @@
 #include "services/common/service.hpp"
 #include "services/common/topic_listener.hpp"
 
+#include <array>
 #include <condition_variable>
 #include <deque>
 #include <map>
@@ -171,7 +172,8 @@ class SupervisorService : public Service {
   /// loop topic -> reporting writer (its service's tap writer; a restarted service
   /// is a new one) -> its reader's counters, from the last tap received. The sum
   /// over writers never decreases: a dead incarnation's counts stay in it.
-  std::map<std::string, std::map<std::string, idl::ReaderHealth>> consumer_reports_;
+  using WriterKey = std::array<std::uint8_t, 16>;  ///< a tap writer's instance handle
+  std::map<std::string, std::map<WriterKey, idl::ReaderHealth>> consumer_reports_;
 
   std::mutex inbox_mutex_;
   std::condition_variable inbox_cv_;
