@@ -177,7 +177,10 @@ TEST_CASE("a killed controller fails the run naming it and leaves no shared memo
 
 TEST_CASE("an operator ReferenceCommand replaces the scenario's reference", "[dds][launch]") {
   TempDir logs;
-  const std::vector<std::string> overrides{"sim.duration_s=0.5"};
+  // 3 s of loop: under lockstep that is about 0.5 s of wall time, longer than the
+  // controller takes to discover the console (the bound below is in steps, and a
+  // step now takes about 0.2 ms: 250 steps were too few for discovery).
+  const std::vector<std::string> overrides{"sim.duration_s=3"};
   auto o = options(52, overrides, logs.path);
   // The console publishes its setpoint before the run: transient-local, so the
   // controller gets it when it matches and follows it from step 0.
@@ -198,11 +201,11 @@ TEST_CASE("an operator ReferenceCommand replaces the scenario's reference", "[dd
   // The setpoint reaches the controller when its reader has matched the console,
   // within the first steps; from then on it is followed.
   const auto r1 = r.trace.series("r_1"), r2 = r.trace.series("r_2");
-  REQUIRE(r1.size() == 500);
+  REQUIRE(r1.size() == 3000);
   std::size_t first = 0;
   while (first < r1.size() && r1[first] != 0.2) ++first;
   WARN("operator reference followed from row " << first);
-  REQUIRE(first < 250);
+  REQUIRE(first < 2000);
   for (std::size_t k = first; k < r1.size(); ++k) {
     INFO("row " << k);
     REQUIRE(r1[k] == 0.2);

@@ -75,8 +75,11 @@ TEST_CASE("a late console gets the open alarms, and a restarted supervisor publi
           "[dds][supervisor][journal]") {
   TempDir tmp;
   TestConsole console(133, "console_restart");
-  // A sensor fault from t = 5 s (a +0.105 rad jump, eq. 89 shifted), 30 s of loop.
-  std::vector<std::string> overrides{"sim.duration_s=30"};
+  // A sensor fault from t = 5 s (a +0.105 rad jump, eq. 89 shifted), 120 s of loop:
+  // under lockstep about 20 s of wall time, so that the loop still runs when the
+  // restarted supervisor has been discovered (30 s of loop ended within 5 s of the
+  // restart, and a supervisor that never heard the plant's FINISHED waited forever).
+  std::vector<std::string> overrides{"sim.duration_s=120"};
   for (int j = 0; j < 2; ++j) overrides.push_back(fmt::format("channels.sensor_fault_rad[{}].onset_s=5", j));
   Services svc(133, kFaultScenario, overrides, ClockMode::kLockstep, tmp.path);
   svc.start_all();
