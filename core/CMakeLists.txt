@@ -25,6 +25,9 @@ list(FILTER controller_src EXCLUDE REGEX "/dnn\\.cpp$")
 file(GLOB observer_src CONFIGURE_DEPENDS observer/*.cpp)
 file(GLOB safety_src CONFIGURE_DEPENDS safety/*.cpp)
 file(GLOB sim_src CONFIGURE_DEPENDS sim/*.cpp)
+# core/loop (the loop's stages, docs/architecture.md) is built into the sim area:
+# the stages run the plant of core/sim, and simulate() is their composition.
+file(GLOB loop_src CONFIGURE_DEPENDS loop/*.cpp)
 
 ptsurg_core_area(model SOURCES ${model_src})
 ptsurg_core_area(channels SOURCES ${channels_src})
@@ -34,7 +37,7 @@ ptsurg_core_area(controller SOURCES ${controller_src}
   DEPS ptsurg_core_model ptsurg_core_timebase ptsurg_core_dnn)
 ptsurg_core_area(observer SOURCES ${observer_src} DEPS ptsurg_core_model ptsurg_core_timebase)
 ptsurg_core_area(safety SOURCES ${safety_src} DEPS ptsurg_core_model)
-ptsurg_core_area(sim SOURCES ${sim_src}
+ptsurg_core_area(sim SOURCES ${sim_src} ${loop_src}
   DEPS ptsurg_core_model ptsurg_core_channels ptsurg_core_timebase ptsurg_core_dnn
        ptsurg_core_controller ptsurg_core_observer ptsurg_core_safety)
 

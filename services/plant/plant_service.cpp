@@ -15,6 +15,16 @@ namespace ptsurg::services {
 using core::Vec2;
 using core::Vec3;
 
+namespace {
+static_assert(static_cast<int>(idl::PLANT_MODE_RUN) == static_cast<int>(core::loop::PlantMode::kRun) &&
+              static_cast<int>(idl::PLANT_MODE_HOLD_SUPERVISOR) == static_cast<int>(core::loop::PlantMode::kHoldSupervisor) &&
+              static_cast<int>(idl::PLANT_MODE_HOLD_COMMAND_DEADLINE) ==
+                  static_cast<int>(core::loop::PlantMode::kHoldCommandDeadline),
+              "core::loop::PlantMode mirrors idl::PlantMode");
+/// The monotonic clock in seconds: the plant guard's clock.
+double seconds(std::int64_t ns) { return static_cast<double>(ns) * 1e-9; }
+}  // namespace
+
 void PlantService::add_options(CLI::App& app) {
   app.add_option("--require", required_,
                  "Services that must report READY on ptsurg/heartbeat before step 0 "
@@ -29,8 +39,12 @@ void PlantService::configure() {
   plant_->reset(s.initial_theta_rad, s.initial_theta_dot_rad_s);
   channels_ = std::make_unique<ChannelSet>(s.channels, s.sim.dt_s, s.initial_theta_rad);
   timing_ = loop_timing(s, options().qos_margin_s);
-  hold_law_ = std::make_unique<core::safety::HoldLaw>(s.robot, s.channels.u_max_nm);
   command_deadline_s_ = timing_[2].deadline_s;
+  core::loop::PlantGuardConfig guard;
+  guard.nominal = s.robot;
+  guard.u_max_nm = s.channels.u_max_nm;
+  guard.command_deadline_s = command_deadline_s_;
+  guard_ = std::make_unique<core::loop::PlantGuard>(guard);
   log().info("self-HOLD after {:.1f} ms without a valid command (the ActuatorCommand deadline){}",
              command_deadline_s_ * 1e3, options().clock == ClockMode::kLockstep ? " under realtime; lockstep: after --step-timeout-s" : "");
 }
@@ -241,9 +255,7 @@ void PlantService::apply_safety_commands(std::uint64_t k) {
       enter_hold(k, idl::PLANT_MODE_HOLD_SUPERVISOR,
                  fmt::format("HOLD from {} (alarm {:08x}): {}", who, sc.alarm_id(), sc.reason().to_string()));
     } else if (sc.action() == idl::SAFETY_ACTION_RESUME) {
-      if (!holding()) continue;
-      mode_ = idl::PLANT_MODE_RUN;
-      last_valid_command_ns_ = monotonic_ns();
+      if (!guard_->resume(seconds(monotonic_ns()))) continue;
       log().warn("step {}: RESUME by {} ({}): applying the controller's commands again", k, who,
                  sc.reason().to_string());
       set_state(idl::SERVICE_STATE_RUNNING, "");
@@ -252,18 +264,8 @@ void PlantService::apply_safety_commands(std::uint64_t k) {
 }
 
 void PlantService::enter_hold(std::uint64_t k, idl::PlantMode mode, const std::string& reason) {
-  if (mode_ == idl::PLANT_MODE_HOLD_SUPERVISOR) return;  // already held, by the supervisor
-  if (mode_ == mode) return;
-  if (!holding()) {
-    hold_law_->engage(last_y_);
-    // After a RESUME, a step without a valid command falls back to the hold
-    // command, never to the controller's command from before the hold.
-    last_valid_u_ = hold_law_->command();
-    last_valid_u_s_ = last_valid_u_;  // the hold law's command is saturated already
-    ++holds_entered_;
-  }
-  mode_ = mode;
-  const Vec2& p = hold_law_->posture_rad();
+  if (!guard_->hold(static_cast<core::loop::PlantMode>(mode), last_y_)) return;
+  const Vec2& p = guard_->hold_law().posture_rad();
   log().warn("step {}: {}; holding the posture [{:.4f}, {:.4f}] rad", k, reason, p(0), p(1));
   set_state(idl::SERVICE_STATE_RUNNING, "HOLD: " + reason);
 }
@@ -279,7 +281,7 @@ void PlantService::publish_measurement(std::uint64_t k, double t) {
   m.y_rad(to_array<2>(y));
   m.u_applied_nm(to_array<2>(u_applied_prev_));
   m.u_s_nm(to_array<2>(u_s_prev_));
-  m.mode(mode_);
+  m.mode(mode());
   m.stamp().wall_ns(monotonic_ns());
   publish(measurement_writer_, m, log());
   measurement_tap_->add(m);
@@ -287,25 +289,21 @@ void PlantService::publish_measurement(std::uint64_t k, double t) {
 
 void PlantService::finish_step(std::uint64_t k, double t, const ReceivedCommand* cmd, StepResult r) {
   const double dt = scenario().sim.dt_s;
-  Vec2 u = last_valid_u_;
-  Vec2 u_s = last_valid_u_s_;
-  if (cmd != nullptr) last_valid_command_ns_ = cmd->received_ns;
-  if (holding()) {
-    u = hold_law_->command();
-    u_s = u;
-    r.held = true;
-    ++commands_held_;
-  } else if (cmd != nullptr) {
-    u = to_vec(cmd->command.u_nm());
-    u_s = to_vec(cmd->command.u_s_nm());
-    last_valid_u_ = u;
-    last_valid_u_s_ = u_s;
-  } else {
-    r.held = true;
-    ++commands_held_;
-    if (commands_held_ <= 20 || commands_held_ % 1000 == 0)
-      log().warn("step {}: no valid command; holding the last valid command ({} held so far)", k, commands_held_);
+  const bool was_holding = holding();
+  Vec2 cmd_u, cmd_u_s;
+  if (cmd != nullptr) {
+    cmd_u = to_vec(cmd->command.u_nm());
+    cmd_u_s = to_vec(cmd->command.u_s_nm());
   }
+  const core::loop::PlantGuard::Applied applied = guard_->apply(cmd != nullptr ? &cmd_u : nullptr,
+                                                                cmd != nullptr ? &cmd_u_s : nullptr,
+                                                                cmd != nullptr ? seconds(cmd->received_ns) : 0.0);
+  const Vec2& u = applied.u;
+  const Vec2& u_s = applied.u_s;
+  r.held = applied.held;
+  const std::uint64_t held = guard_->state().commands_held;
+  if (applied.held && !was_holding && (held <= 20 || held % 1000 == 0))
+    log().warn("step {}: no valid command; holding the last valid command ({} held so far)", k, held);
   channels_->push_command(t, u);
   const core::channels::ActuatorChannel& actuator = channels_->actuator();
   const core::channels::SensorChannel& sensor = channels_->sensor();
@@ -420,8 +418,7 @@ void PlantService::run_realtime() {
   const auto period_ns = static_cast<std::int64_t>(std::llround(dt * 1e9));
   const std::int64_t window_ns = period_ns * 9 / 10;
   const std::int64_t t0_ns = monotonic_ns() + 10'000'000;  // 10 ms lead
-  const auto deadline_ns = static_cast<std::int64_t>(std::llround(command_deadline_s_ * 1e9));
-  last_valid_command_ns_ = t0_ns;
+  guard_->reset(seconds(t0_ns));
   for (std::uint64_t k = 0; k < steps() && !stop_requested(); ++k) {
     const double t = static_cast<double>(k) * dt;
     const std::int64_t release_ns = t0_ns + static_cast<std::int64_t>(k) * period_ns;
@@ -446,11 +443,11 @@ void PlantService::run_realtime() {
       r.latency_ns = cmd.received_ns - sent_ns;
       if (latencies_ns_.size() < latencies_ns_.capacity()) latencies_ns_.push_back(r.latency_ns);
     }
-    if (!got && !holding() && monotonic_ns() - last_valid_command_ns_ > deadline_ns)
+    const double now_s = seconds(monotonic_ns());
+    if (!got && guard_->deadline_expired(now_s))
       enter_hold(k, idl::PLANT_MODE_HOLD_COMMAND_DEADLINE,
                  fmt::format("no valid command for {:.1f} ms (deadline {:.1f} ms)",
-                             static_cast<double>(monotonic_ns() - last_valid_command_ns_) * 1e-6,
-                             command_deadline_s_ * 1e3));
+                             (now_s - guard_->state().last_valid_command_s) * 1e3, command_deadline_s_ * 1e3));
     finish_step(k, t, got ? &cmd : nullptr, r);
   }
 }
@@ -475,8 +472,8 @@ void PlantService::deactivate() {
   log().info("{} of {} steps; commands: {} applied, {} rejected, {} late, {} steps held; {} periods missed; "
              "fault commands: {} applied, {} refused; {} safe holds{}",
              steps_done_, steps(), command_listener_ ? command_listener_->counters().samples.load() : 0,
-             commands_rejected_.load(), commands_late_.load(), commands_held_, periods_missed_, faults_applied_,
-             faults_refused_, holds_entered_, holding() ? " (ended in HOLD)" : "");
+             commands_rejected_.load(), commands_late_.load(), guard_ ? guard_->state().commands_held : 0, periods_missed_, faults_applied_,
+             faults_refused_, guard_ ? guard_->state().holds_entered : 0, guard_ && holding() ? " (ended in HOLD)" : "");
   if (!latencies_ns_.empty()) {
     // The loop's own view of its latency, for a plant run without the launcher.
     auto at = [this](double q) {

@@ -20,9 +20,10 @@
 // stays the one computed from the scenario's delay bounds: a drill that exceeds
 // them is what the supervisor's delay-bound alarm is for.
 //
-// Safe hold (docs/safety.md): in HOLD the plant applies core::safety::HoldLaw — the
-// nominal static force at the posture it measured when the hold began — and
-// ignores the controller until a SafetyCommand RESUME. It enters HOLD
+// Safe hold (docs/safety.md): the policy is core::loop::PlantGuard's (run/hold modes,
+// last valid command, command deadline). In HOLD the plant applies
+// core::safety::HoldLaw — the nominal static force at the posture it measured when
+// the hold began — and ignores the controller until a SafetyCommand RESUME. It enters HOLD
 //   - on a SafetyCommand HOLD, at the start of the next step (within one period);
 //   - by itself when no valid command has arrived for the ActuatorCommand deadline
 //     (timing_qos.hpp; realtime, wall time), or, under lockstep, within
@@ -34,7 +35,7 @@
 // Outputs: ptsurg/joint_measurement, ptsurg/ground_truth and their taps (idl/tap.idl;
 //          the JointMeasurement tap reports the plant's ActuatorCommand reader)
 
-#include "core/safety/hold_law.hpp"
+#include "core/loop/plant_guard.hpp"
 #include "core/sim/plant.hpp"
 #include "services/plant/channel_set.hpp"
 #include "services/common/loop_tap.hpp"
@@ -92,7 +93,8 @@ class PlantService : public Service {
   /// Applies a pending SafetyCommand at the start of step k.
   void apply_safety_commands(std::uint64_t k);
   void enter_hold(std::uint64_t k, idl::PlantMode mode, const std::string& reason);
-  bool holding() const { return mode_ != idl::PLANT_MODE_RUN; }
+  bool holding() const { return guard_->holding(); }
+  idl::PlantMode mode() const { return static_cast<idl::PlantMode>(guard_->mode()); }
 
   std::vector<std::string> required_;
   std::unique_ptr<core::sim::Plant> plant_;
@@ -127,20 +129,16 @@ class PlantService : public Service {
   std::mutex safety_mutex_;
   std::vector<idl::SafetyCommand> pending_safety_;  ///< from the listener, applied by the step loop
   std::atomic<bool> safety_pending_{false};         ///< pending_safety_ is not empty
-  idl::PlantMode mode_ = idl::PLANT_MODE_RUN;       ///< the stepping thread only (lockstep: under driver_)
-  std::unique_ptr<core::safety::HoldLaw> hold_law_;
+  /// Mode, fallback command and command deadline (on the monotonic clock, in s);
+  /// the stepping thread only (lockstep: under driver_).
+  std::unique_ptr<core::loop::PlantGuard> guard_;
   core::Vec2 last_y_ = core::Vec2::Zero();          ///< the measurement of the current step
-  std::int64_t last_valid_command_ns_ = 0;          ///< realtime: when the last valid command arrived
   double command_deadline_s_ = 0.0;
-  std::uint64_t holds_entered_ = 0;
 
-  core::Vec2 last_valid_u_ = core::Vec2::Zero();
   core::Vec2 u_applied_prev_ = core::Vec2::Zero();  ///< u_τ(t_{k−1}), the drive's report
-  core::Vec2 last_valid_u_s_ = core::Vec2::Zero();  ///< u_s of last_valid_u_
   core::Vec2 u_s_prev_ = core::Vec2::Zero();        ///< u_s taken for step k−1 (JointMeasurement::u_s_nm)
   std::atomic<std::uint32_t> commands_rejected_{0};  ///< malformed, non-finite or out of range
   std::atomic<std::uint32_t> commands_late_{0};      ///< for a step already done
-  std::uint64_t commands_held_ = 0;
   std::uint64_t periods_missed_ = 0;
   std::vector<std::int64_t> latencies_ns_;  ///< realtime: per command received in its window
   std::uint64_t steps_done_ = 0;

@@ -21,13 +21,6 @@ namespace cs = core::safety;
 
 namespace {
 
-/// The alarms whose raise commands a safe hold (docs/safety.md).
-bool calls_for_hold(const cs::Alarm& a) {
-  if (a.code == cs::ConditionCode::kDelayBoundRepeated) return true;
-  return a.code == cs::ConditionCode::kServiceLost &&
-         (a.channel.view() == "controller" || a.channel.view() == "estimator");
-}
-
 journal::SafetyAction to_journal(idl::SafetyAction a) {
   switch (a) {
     case idl::SAFETY_ACTION_RESUME: return journal::SafetyAction::kResume;
@@ -271,12 +264,8 @@ void SupervisorService::activate() {
   publish(safety_->restored());
   // A hold-causing alarm still open from before the restart: the HOLD may never
   // have gone out. Holding again is the safe side (the plant ignores a second one).
-  const auto open_holds = hold_alarms();
-  if (!open_holds.empty() && !hold_sent_) {
-    hold_sent_ = true;
-    command_plant(idl::SAFETY_ACTION_HOLD, open_holds.front()->id,
-                  "restored after a supervisor restart: " + std::string(open_holds.front()->message.view()), "");
-  }
+  if (const auto hold = interlock_.on_restore(safety_->supervisor().model().alarms()))
+    command_plant(idl::SAFETY_ACTION_HOLD, hold->cause, hold->reason, "");
 }
 
 std::vector<std::string> SupervisorService::unmatched() const {
@@ -432,10 +421,8 @@ void SupervisorService::publish(std::span<const cs::AlarmTransition> transitions
           "\"priority\": \"{}\", \"onset_s\": {}}}",
           tr.t_s, cs::to_string(tr.what), a.id, cs::to_string(a.code), a.channel.view(), cs::to_string(a.priority),
           std::isfinite(a.onset_s) ? fmt::format("{}", a.onset_s) : "null"));
-    if (tr.what == cs::TransitionKind::kRaised && calls_for_hold(a) && !hold_sent_) {
-      hold_sent_ = true;
-      command_plant(idl::SAFETY_ACTION_HOLD, a.id, std::string(a.message.view()), "");
-    }
+    if (const auto hold = interlock_.on_transitions(std::span(&tr, 1)))
+      command_plant(idl::SAFETY_ACTION_HOLD, hold->cause, hold->reason, "");
   }
 }
 
@@ -453,7 +440,7 @@ void SupervisorService::command_plant(idl::SafetyAction action, cs::AlarmId caus
   sc.operator_id(operator_id.substr(0, 64));
   sc.reason(reason.substr(0, 256));
   const bool sent = services::publish(safety_writer_, sc, log());
-  if (action == idl::SAFETY_ACTION_HOLD && !sent) hold_sent_ = false;  // retried on the next hold alarm raise
+  if (action == idl::SAFETY_ACTION_HOLD && !sent) interlock_.hold_not_sent();  // retried on the next hold alarm raise
   if (action == idl::SAFETY_ACTION_HOLD) ++holds_sent_;
   if (action == idl::SAFETY_ACTION_RESUME) ++resumes_sent_;
   log().warn("safety command {} (alarm {:08x}{}): {}",
@@ -463,13 +450,6 @@ void SupervisorService::command_plant(idl::SafetyAction action, cs::AlarmId caus
                                                    : "NONE",
              cause, operator_id.empty() ? "" : ", by " + operator_id, reason);
   publish(journal_failure);
-}
-
-std::vector<const cs::Alarm*> SupervisorService::hold_alarms() const {
-  std::vector<const cs::Alarm*> out;
-  for (const cs::Alarm& a : safety_->supervisor().model().alarms())
-    if (a.open() && calls_for_hold(a)) out.push_back(&a);
-  return out;
 }
 
 void SupervisorService::handle_request(const idl::AlarmAck& r) {
@@ -487,29 +467,15 @@ void SupervisorService::handle_request(const idl::AlarmAck& r) {
       break;
     }
     case idl::OPERATOR_REQUEST_RESUME: {
-      std::string blockers;
-      for (const cs::Alarm* a : hold_alarms()) {
-        const bool unacknowledged = a->state == cs::AlarmState::kActive || a->state == cs::AlarmState::kLatched;
-        if (!unacknowledged && !a->condition_present) continue;
-        blockers += fmt::format("{}{} on {} is {}", blockers.empty() ? "" : "; ", cs::to_string(a->code),
-                                a->channel.view(), unacknowledged ? "not acknowledged" : "still present");
-      }
-      if (!blockers.empty()) {
+      // The rule is core::loop::SafetyInterlock's; the plant may have held itself on
+      // a missed command deadline before any alarm (hence its reported mode).
+      const core::loop::ResumeDecision d =
+          interlock_.resume(safety_->supervisor().model().alarms(), plant_mode_.load() != idl::PLANT_MODE_RUN,
+                            controller_commanding(monotonic_ns()), heartbeat_timeout_s_);
+      if (!d.granted) {
         ++requests_refused_;
-        command_plant(idl::SAFETY_ACTION_NONE, 0, "RESUME refused: " + blockers, who);
-      } else if (!hold_sent_ && plant_mode_.load() == idl::PLANT_MODE_RUN) {
-        ++requests_refused_;
-        command_plant(idl::SAFETY_ACTION_NONE, 0, "RESUME refused: the plant is not held", who);
-      } else if (!controller_commanding(monotonic_ns())) {
-        // The plant may have held itself on a missed command deadline before any
-        // alarm: resuming is only sound if the controller is commanding again.
-        ++requests_refused_;
-        command_plant(idl::SAFETY_ACTION_NONE, 0,
-                      fmt::format("RESUME refused: no ActuatorCommand from the controller in the last {:g} s",
-                                  heartbeat_timeout_s_),
-                      who);
+        command_plant(idl::SAFETY_ACTION_NONE, 0, d.refusal, who);
       } else {
-        hold_sent_ = false;
         command_plant(idl::SAFETY_ACTION_RESUME, 0, "resumed by the operator", who);
       }
       break;

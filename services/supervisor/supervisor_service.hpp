@@ -29,7 +29,8 @@
 // Every alarm transition is journaled, then published on ptsurg/alarm (keyed by id,
 // transient-local: a late console sees every alarm's state). On a high-priority
 // loss of the controller or the estimator, or on repeated delay-bound violations,
-// it journals and sends SafetyCommand HOLD (once per hold). Operator requests come
+// it journals and sends SafetyCommand HOLD (once per hold; the policy of when to hold
+// and when to resume is core::loop::SafetyInterlock's). Operator requests come
 // on ptsurg/alarm_ack: ACKNOWLEDGE an alarm, PAUSE_AUDIO, RESUME. RESUME is sent
 // to the plant only when every alarm that calls for a hold is acknowledged and its
 // condition is gone, the plant is held, and the controller is commanding again;
@@ -51,6 +52,7 @@
 // Inputs:  the four loop taps (ptsurg/tap/*) and every other ptsurg topic
 // Outputs: ptsurg/alarm, ptsurg/safety_command, ptsurg/heartbeat; the journal; the report
 
+#include "core/loop/safety_interlock.hpp"
 #include "safety_journal/journaled_supervisor.hpp"
 #include "services/common/service.hpp"
 #include "services/common/topic_listener.hpp"
@@ -142,8 +144,6 @@ class SupervisorService : public Service {
   void publish(std::span<const core::safety::AlarmTransition> transitions);
   void command_plant(idl::SafetyAction action, core::safety::AlarmId cause, const std::string& reason,
                      const std::string& operator_id);
-  /// Open alarms that call for a safe hold (docs/safety.md).
-  std::vector<const core::safety::Alarm*> hold_alarms() const;
   std::vector<double> heartbeat_times(double t_s, std::int64_t now_ns);
   /// A loop sample from `service` arrived (listener threads).
   void alive(const char* service);
@@ -191,7 +191,7 @@ class SupervisorService : public Service {
   std::vector<double> events_;  ///< the scenario's reference events
   std::size_t next_event_ = 0;
   std::optional<core::Vec2> last_r_;
-  bool hold_sent_ = false;
+  core::loop::SafetyInterlock interlock_;  ///< when to HOLD, when a RESUME may be granted
   std::vector<std::string> raised_json_;  ///< the report's "alarms": every raise, in order
   std::uint64_t current_k_ = 0;  ///< step of the samples being processed
   std::atomic<std::uint64_t> steps_late_{0};  ///< listener threads
