@@ -162,6 +162,16 @@ std::string metrics_json(const core::sim::Metrics& m, const RunProvenance& run) 
   }
   j.end_array();
 
+  j.key("holds").begin_array();
+  for (const auto& h : m.holds) {
+    j.begin_object();
+    j.member("t_s", h.t_s);
+    j.member("mode", h.mode);
+    j.member("end_s", h.end_s);
+    j.end_object();
+  }
+  j.end_array();
+
   j.key("runtime").begin_object();
   j.member("wall_s", m.wall_s);
   j.member("us_per_step", m.us_per_step);

@@ -102,6 +102,7 @@ void describe(V& v, core::sim::SimConfig& s) {
   v.field("duration_s", s.duration_s);
   v.field("dt_s", s.dt_s);
   v.field("plant_substeps", s.plant_substeps);
+  v.field("command_loss_s", s.command_loss_s);
 }
 
 template <class V>

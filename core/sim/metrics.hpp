@@ -6,6 +6,7 @@
 #include "core/sim/trace.hpp"
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,13 @@ struct AlarmRecord {
   std::string message;
 };
 
+/// One stretch of steps the plant spent in one hold mode (trace column plant_mode).
+struct HoldRecord {
+  double t_s = 0.0;          ///< first step in the mode
+  std::string mode;          ///< "hold_supervisor" or "hold_command_deadline"
+  double end_s = std::numeric_limits<double>::quiet_NaN();  ///< first step out of it; NaN: held to the end
+};
+
 struct Metrics {
   std::string scenario;
   std::string controller;
@@ -67,6 +75,7 @@ struct Metrics {
   std::vector<FaultRecord> faults;
   std::vector<PrescribedTimeRecord> prescribed_time;
   std::vector<AlarmRecord> alarms;  ///< in raise order (empty without a supervisor)
+  std::vector<HoldRecord> holds;    ///< the plant's safe holds (hold_records of the trace)
   double wall_s = 0.0, us_per_step = 0.0;  ///< filled in by the caller (core reads no clock)
 };
 

@@ -11,6 +11,8 @@ void SimConfig::validate(const std::string& prefix) const {
   if (plant_substeps < 1 || plant_substeps > 100)
     throw ConfigError(prefix + ".plant_substeps",
                       "must be an integer in [1, 100] (got " + std::to_string(plant_substeps) + ")");
+  if (!command_loss_s.allFinite() || command_loss_s(0) < 0.0 || command_loss_s(1) < command_loss_s(0))
+    throw ConfigError(prefix + ".command_loss_s", "must be [from, until] with 0 <= from <= until (s)");
 }
 
 void Uncertainty::validate(const std::string& prefix) const {

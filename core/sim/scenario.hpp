@@ -20,6 +20,11 @@ struct SimConfig {
   double duration_s = 30.0;
   double dt_s = 1.0e-3;   ///< control period
   int plant_substeps = 4; ///< RK4 substeps of the plant per control period
+  /// A lost-command drill for `ptsurg sim`: the ActuatorCommands of the steps with
+  /// command_loss_s(0) <= t_k < command_loss_s(1) never reach the plant (each is one
+  /// deadline miss of the plant's ActuatorCommand reader). [0, 0]: none.
+  Vec2 command_loss_s = Vec2::Zero();
+  bool command_lost(double t_s) const { return t_s >= command_loss_s(0) && t_s < command_loss_s(1); }
   void validate(const std::string& prefix = "sim") const;
 };
 

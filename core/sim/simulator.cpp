@@ -1,10 +1,10 @@
 #include "core/sim/simulator.hpp"
 
-#include "core/channels/channels.hpp"
 #include "core/controller/baseline_controllers.hpp"
 #include "core/controller/ptftc_controller.hpp"
+#include "core/loop/plant_stage.hpp"
+#include "core/loop/supervisor_stage.hpp"
 #include "core/observer/pt_observer.hpp"
-#include "core/sim/plant.hpp"
 
 #include <cmath>
 #include <limits>
@@ -21,7 +21,7 @@ std::vector<std::string> trace_columns() {
           "f_s_2",     "f_a_1",      "f_a_2",      "fa_hat_1",   "fa_hat_2",      "tau_1",      "tau_2",     "h_1",
           "h_2",       "u_1",        "u_2",        "u_s_1",      "u_s_2",     "force_1",
           "force_2",   "e_1",        "e_2",        "e_y_norm",   "rho_o",     "rho_c",
-          "delta_1",   "delta_2",    "tip_x",      "tip_z"};
+          "delta_1",   "delta_2",    "tip_x",      "tip_z",     "plant_mode", "command_held"};
 }
 
 std::unique_ptr<controller::Controller> make_controller(const Scenario& s) {
@@ -71,35 +71,69 @@ namespace {
 
 }  // namespace
 
+std::vector<HoldRecord> hold_records(const Trace& trace) {
+  std::vector<HoldRecord> holds;
+  const std::size_t mode_col = trace.column("plant_mode"), t_col = trace.column("t_s");
+  double mode = 0.0;
+  for (std::size_t r = 0; r < trace.rows(); ++r) {
+    const double m = trace.at(r, mode_col);
+    if (m == mode) continue;
+    const double t = trace.at(r, t_col);
+    if (!holds.empty() && std::isnan(holds.back().end_s)) holds.back().end_s = t;
+    if (m != 0.0)
+      holds.push_back({t, std::string(loop::to_string(static_cast<loop::PlantMode>(static_cast<int>(m)))),
+                       std::numeric_limits<double>::quiet_NaN()});
+    mode = m;
+  }
+  return holds;
+}
+
+loop::PlantStageConfig plant_stage_config(const Scenario& s) {
+  loop::PlantStageConfig c;
+  c.plant = s.plant_params();
+  c.substeps = s.sim.plant_substeps;
+  c.channels = s.channels;
+  c.dt_s = s.sim.dt_s;
+  c.theta0_rad = s.initial_theta_rad;
+  c.theta_dot0_rad_s = s.initial_theta_dot_rad_s;
+  c.guard.nominal = s.robot;
+  c.guard.u_max_nm = s.channels.u_max_nm;
+  // The loop clock's deadline: a step without its command is past it (the rule of a
+  // lockstep plant, which waits for the command of each step).
+  c.guard.command_deadline_s = 0.5 * s.sim.dt_s;
+  return c;
+}
+
 SimResult simulate(const Scenario& s) {
   s.validate();
   const double dt = s.sim.dt_s;
   const long n = std::lround(s.sim.duration_s / dt);
   const bool use_observer = s.controller == controller::ControllerKind::kPtftc;
 
-  Plant plant(s.plant_params(), s.sim.plant_substeps);
-  plant.reset(s.initial_theta_rad, s.initial_theta_dot_rad_s);
-  channels::ActuatorChannel actuator(s.channels, dt);
-  channels::SensorChannel sensor(s.channels, dt, s.initial_theta_rad);
+  loop::PlantStage plant(plant_stage_config(s));
   observer::PtObserver obs(s.observer, s.robot);
   auto ctrl = make_controller(s);
-  std::optional<safety::Supervisor> supervisor;
+  std::optional<loop::SupervisorStage> supervisor;
   if (use_observer && s.safety.enabled) supervisor.emplace(s.safety, supervisor_setup(s));
   std::vector<AlarmRecord> alarms;
 
   Trace trace(trace_columns());
   trace.reserve_rows(static_cast<std::size_t>(n));
+  const TraceRowBuilder row_builder(trace.columns());
   std::vector<double> row(trace.cols());
+  TraceSample sample;
 
   const std::vector<double> events = s.reference.event_times();
   std::size_t next_event = 0;
-  Vec2 u_obs_prev = Vec2::Zero();  // the actuator signal of step k−1 the observer is driven with
   const bool observer_applied = s.observer.input == observer::ObserverInputSource::kApplied;
+  loop::SafetyAction safety = loop::SafetyAction::kNone;  // the supervisor's action, taken at the next step
+  std::uint64_t commands_lost = 0;  // deadline misses of the plant's ActuatorCommand reader
 
   for (long k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * dt;
-    sensor.push_truth(t, plant.theta_rad());
-    const Vec2 y = sensor.measure(t);
+    const loop::PlantStage::Measurement& m = plant.measure(t, safety);
+    safety = loop::SafetyAction::kNone;
+    const Vec2 y = m.y_rad;
     if (k == 0) {
       obs.reset(t, y, (Vec4() << y, Vec2::Zero()).finished());
       ctrl->reset(t, y);
@@ -119,6 +153,8 @@ SimResult simulate(const Scenario& s) {
     in.y_rad = y;
     observer::ObserverOutput o;
     if (use_observer) {
+      // The observer's input of step k − 1, as the plant reports it with measurement k.
+      const Vec2 u_obs_prev = observer_applied ? m.u_applied_nm : m.u_s_nm;
       o = obs.step({t, y, u_obs_prev}, k == 0 ? 0.0 : dt);
       in.xi_hat = o.xi_hat;
       in.fs_hat = o.fs_hat;
@@ -127,34 +163,41 @@ SimResult simulate(const Scenario& s) {
     }
     const controller::ControlOutput& c = ctrl->step(in, dt);
     if (!c.u_nm.allFinite()) diverged(k, t, "control input u");
-    actuator.push_command(t, c.u_nm);
 
-    const Vec2& th = plant.theta_rad();
-    const Vec2& thd = plant.theta_dot_rad_s();
-    const Vec2 f_s = sensor.fault(t), f_a = actuator.fault(t);
-    const Vec2 tau = actuator.delay(t), h = sensor.delay(t);
-    const Vec2 force = actuator.applied_force(t);
-    const Vec3 tip = plant.model().tip_position(th);
-    const Vec2 fs_true = y - th;
-    const Vec2 theta_hat = use_observer ? Vec2(o.xi_hat.head<2>()) : c.theta_hat_rad;
-    const Vec2 theta_dot_hat = use_observer ? Vec2(o.xi_hat.tail<2>()) : c.theta_dot_hat_rad_s;
-    const Vec2 fs_hat = use_observer ? o.fs_hat : Vec2::Zero();
-    const Vec2 fa_hat = use_observer ? o.fa_hat : Vec2::Zero();
-    const Vec2 e = th - in.r_rad;
-    const double values[] = {t,          in.r_rad(0), in.r_rad(1), th(0),      th(1),
-                             thd(0),     thd(1),      y(0),        y(1),       theta_hat(0),
-                             theta_hat(1), theta_dot_hat(0), theta_dot_hat(1), fs_hat(0), fs_hat(1),
-                             fs_true(0), fs_true(1),  f_s(0),      f_s(1),     f_a(0),
-                             f_a(1),     fa_hat(0),   fa_hat(1),   tau(0),      tau(1),      h(0),       h(1),
-                             c.u_nm(0),  c.u_nm(1),   c.u_s_nm(0), c.u_s_nm(1), force(0),
-                             force(1),   e(0),        e(1),        use_observer ? o.e_y.norm() : 0.0,
-                             use_observer ? o.rho_o : 0.0, c.rho, c.delta(0), c.delta(1), tip(0),
-                             tip(2)};
-    static_assert(sizeof(values) / sizeof(values[0]) == 42);
-    for (std::size_t i = 0; i < row.size(); ++i) {
-      if (!std::isfinite(values[i])) diverged(k, t, "value of trace column '" + trace.columns()[i] + "'");
-      row[i] = values[i];
-    }
+    sample.t_s = t;
+    sample.y_rad = y;
+    sample.plant_mode = static_cast<int>(m.mode);
+    sample.observer_active = use_observer;
+    sample.xi_hat = o.xi_hat;
+    sample.fs_hat_rad = o.fs_hat;
+    sample.fa_hat_nm = o.fa_hat;
+    sample.e_y_rad = o.e_y;
+    sample.rho_o = o.rho_o;
+    sample.r_rad = in.r_rad;
+    sample.u_nm = c.u_nm;
+    sample.u_s_nm = c.u_s_nm;
+    sample.theta_hat_rad = c.theta_hat_rad;
+    sample.theta_dot_hat_rad_s = c.theta_dot_hat_rad_s;
+    sample.delta = c.delta;
+    sample.rho = c.rho;
+
+    const bool lost = s.sim.command_lost(t);
+    if (lost) ++commands_lost;
+    const loop::PlantStage::Command command{c.u_nm, c.u_s_nm};
+    // Integrates over [t, t + dt]: the truth of step k is taken before.
+    const loop::PlantStage::Truth& g = plant.step(lost ? nullptr : &command, dt);
+    sample.theta_rad = g.theta_rad;
+    sample.theta_dot_rad_s = g.theta_dot_rad_s;
+    sample.f_s_rad = g.f_s_rad;
+    sample.f_a_nm = g.f_a_nm;
+    sample.tau_s = g.tau_s;
+    sample.h_s = g.h_s;
+    sample.force_nm = g.force_nm;
+    sample.tip_m = g.tip_m;
+    sample.command_held = g.command_held;
+    row_builder.fill(sample, row);
+    for (std::size_t i = 0; i < row.size(); ++i)
+      if (!std::isfinite(row[i])) diverged(k, t, "value of trace column '" + trace.columns()[i] + "'");
     trace.append(row.begin(), row.end());
 
     if (supervisor) {
@@ -171,21 +214,20 @@ SimResult simulate(const Scenario& s) {
       si.saturated = c.saturated;
       si.reference_step = reference_step;
       si.timebase_restart = k == 0;
-      const safety::TopicHealth health[] = {{h.maxCoeff(), 0, 0}, {tau.maxCoeff(), 0, 0}, {}};
+      const safety::TopicHealth health[] = {{g.h_s.maxCoeff(), 0, 0}, {g.tau_s.maxCoeff(), commands_lost, 0}, {}};
       si.topics = health;
-      for (const auto& tr : supervisor->step(si, t))
+      const loop::SupervisorStage::Output out = supervisor->step(si, t);
+      for (const auto& tr : out.transitions)
         if (tr.what == safety::TransitionKind::kRaised) alarms.push_back(alarm_record(tr));
+      safety = out.action;
     }
 
-    plant.advance(actuator, t, dt);
-    if (!plant.theta_rad().allFinite() || !plant.theta_dot_rad_s().allFinite() ||
-        plant.theta_rad().cwiseAbs().maxCoeff() > 4.0 * M_PI)
-      diverged(k, t, "plant state (|θ| beyond 4π or NaN)");
-    u_obs_prev = observer_applied ? actuator.delayed_saturated(t) : c.u_s_nm;
+    if (plant.diverged()) diverged(k, t, "plant state (|θ| beyond 4π or NaN)");
   }
 
   SimResult result{std::move(trace), {}};
   result.metrics = compute_metrics(s, result.trace, std::move(alarms));
+  result.metrics.holds = hold_records(result.trace);
   return result;
 }
 

@@ -2,6 +2,9 @@
 // The per-step record of a run: one row per control step, named columns in SI
 // units and radians. Storage is reserved for the whole run before it starts.
 
+#include "core/common.hpp"
+
+#include <span>
 #include <string>
 #include <vector>
 
@@ -27,6 +30,46 @@ class Trace {
  private:
   std::vector<std::string> columns_;
   std::vector<double> data_;
+};
+
+/// One step's samples as the loop's topics carry them (idl/*.idl, same names and
+/// units): what a trace row is computed from, in `ptsurg sim` and in the recorder
+/// of `ptsurg run` alike.
+struct TraceSample {
+  double t_s = 0.0;  ///< t_k = k·dt
+  // JointMeasurement k
+  Vec2 y_rad = Vec2::Zero();
+  int plant_mode = 0;  ///< core::loop::PlantMode / idl::PlantMode
+  // StateEstimate k
+  bool observer_active = false;
+  Vec4 xi_hat = Vec4::Zero();
+  Vec2 fs_hat_rad = Vec2::Zero(), fa_hat_nm = Vec2::Zero(), e_y_rad = Vec2::Zero();
+  double rho_o = 0.0;
+  // ActuatorCommand k
+  Vec2 r_rad = Vec2::Zero(), u_nm = Vec2::Zero(), u_s_nm = Vec2::Zero();
+  Vec2 theta_hat_rad = Vec2::Zero(), theta_dot_hat_rad_s = Vec2::Zero(), delta = Vec2::Zero();
+  double rho = 0.0;
+  // GroundTruth k
+  Vec2 theta_rad = Vec2::Zero(), theta_dot_rad_s = Vec2::Zero();
+  Vec2 f_s_rad = Vec2::Zero(), f_a_nm = Vec2::Zero(), tau_s = Vec2::Zero(), h_s = Vec2::Zero();
+  Vec2 force_nm = Vec2::Zero();
+  Vec3 tip_m = Vec3::Zero();
+  bool command_held = false;
+};
+
+/// Builds trace rows for the given columns, each looked up by name once (an unknown
+/// column throws std::invalid_argument naming it). The one rule of every column:
+/// without an observer theta_hat is the controller's estimate and fs_hat, fa_hat,
+/// e_y_norm, rho_o are 0; fs_true = y − θ; e = θ − r.
+class TraceRowBuilder {
+ public:
+  explicit TraceRowBuilder(const std::vector<std::string>& columns);
+  /// row has one entry per column.
+  void fill(const TraceSample& s, std::span<double> row) const;
+
+ private:
+  using Getter = double (*)(const TraceSample&);
+  std::vector<Getter> getters_;
 };
 
 }  // namespace ptsurg::core::sim

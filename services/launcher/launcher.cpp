@@ -157,56 +157,44 @@ RealtimeStats realtime_stats(const Recorder& rec) {
   return st;
 }
 
-/// One trace row from the four samples of step k, computed as in core/sim/simulator.cpp.
-void fill_row(const std::vector<std::string>& columns, double t_s, const idl::JointMeasurement& m, const idl::StateEstimate& e,
-              const idl::ActuatorCommand& c, const idl::GroundTruth& g, std::vector<double>& row) {
-  const bool obs = e.observer_active();
-  const Vec2 th = to_vec(g.theta_rad()), thd = to_vec(g.theta_dot_rad_s());
-  const Vec2 y = to_vec(m.y_rad()), r = to_vec(c.r_rad());
-  const Vec2 theta_hat = obs ? Vec2(e.xi_hat()[0], e.xi_hat()[1]) : to_vec(c.theta_hat_rad());
-  const Vec2 theta_dot_hat = obs ? Vec2(e.xi_hat()[2], e.xi_hat()[3]) : to_vec(c.theta_dot_hat_rad_s());
-  const Vec2 fs_hat = obs ? to_vec(e.fs_hat_rad()) : Vec2::Zero();
-  const Vec2 fa_hat = obs ? to_vec(e.fa_hat_nm()) : Vec2::Zero();
-  const Vec2 fs_true = y - th;
-  const Vec2 err = th - r;
-  const std::map<std::string, double> v{
-      {"t_s", t_s},
-      {"r_1", r(0)}, {"r_2", r(1)},
-      {"theta_1", th(0)}, {"theta_2", th(1)},
-      {"theta_dot_1", thd(0)}, {"theta_dot_2", thd(1)},
-      {"y_1", y(0)}, {"y_2", y(1)},
-      {"theta_hat_1", theta_hat(0)}, {"theta_hat_2", theta_hat(1)},
-      {"theta_dot_hat_1", theta_dot_hat(0)}, {"theta_dot_hat_2", theta_dot_hat(1)},
-      {"fs_hat_1", fs_hat(0)}, {"fs_hat_2", fs_hat(1)},
-      {"fs_true_1", fs_true(0)}, {"fs_true_2", fs_true(1)},
-      {"f_s_1", g.f_s_rad()[0]}, {"f_s_2", g.f_s_rad()[1]},
-      {"f_a_1", g.f_a_nm()[0]}, {"f_a_2", g.f_a_nm()[1]},
-      {"fa_hat_1", fa_hat(0)}, {"fa_hat_2", fa_hat(1)},
-      {"tau_1", g.tau_s()[0]}, {"tau_2", g.tau_s()[1]},
-      {"h_1", g.h_s()[0]}, {"h_2", g.h_s()[1]},
-      {"u_1", c.u_nm()[0]}, {"u_2", c.u_nm()[1]},
-      {"u_s_1", c.u_s_nm()[0]}, {"u_s_2", c.u_s_nm()[1]},
-      {"force_1", g.force_nm()[0]}, {"force_2", g.force_nm()[1]},
-      {"e_1", err(0)}, {"e_2", err(1)},
-      {"e_y_norm", obs ? to_vec(e.e_y_rad()).norm() : 0.0},
-      {"rho_o", obs ? e.rho_o() : 0.0},
-      {"rho_c", c.rho()},
-      {"delta_1", c.delta()[0]}, {"delta_2", c.delta()[1]},
-      {"tip_x", g.tip_m()[0]}, {"tip_z", g.tip_m()[2]},
-  };
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    auto it = v.find(columns[i]);
-    if (it == v.end())
-      throw LaunchError("", fmt::format("the launcher does not know how to fill trace column '{}' "
-                                        "(core::sim::trace_columns changed)", columns[i]));
-    row[i] = it->second;
-  }
+/// The trace sample of step k from its four loop samples (core::sim::TraceRowBuilder
+/// computes the row from it, as in `ptsurg sim`).
+core::sim::TraceSample trace_sample(double t_s, const idl::JointMeasurement& m, const idl::StateEstimate& e,
+                                    const idl::ActuatorCommand& c, const idl::GroundTruth& g) {
+  core::sim::TraceSample s;
+  s.t_s = t_s;
+  s.y_rad = to_vec(m.y_rad());
+  s.plant_mode = static_cast<int>(m.mode());
+  s.observer_active = e.observer_active();
+  s.xi_hat = to_vec(e.xi_hat());
+  s.fs_hat_rad = to_vec(e.fs_hat_rad());
+  s.fa_hat_nm = to_vec(e.fa_hat_nm());
+  s.e_y_rad = to_vec(e.e_y_rad());
+  s.rho_o = e.rho_o();
+  s.r_rad = to_vec(c.r_rad());
+  s.u_nm = to_vec(c.u_nm());
+  s.u_s_nm = to_vec(c.u_s_nm());
+  s.theta_hat_rad = to_vec(c.theta_hat_rad());
+  s.theta_dot_hat_rad_s = to_vec(c.theta_dot_hat_rad_s());
+  s.delta = to_vec(c.delta());
+  s.rho = c.rho();
+  s.theta_rad = to_vec(g.theta_rad());
+  s.theta_dot_rad_s = to_vec(g.theta_dot_rad_s());
+  s.f_s_rad = to_vec(g.f_s_rad());
+  s.f_a_nm = to_vec(g.f_a_nm());
+  s.tau_s = to_vec(g.tau_s());
+  s.h_s = to_vec(g.h_s());
+  s.force_nm = to_vec(g.force_nm());
+  s.tip_m = to_vec(g.tip_m());
+  s.command_held = g.command_held();
+  return s;
 }
 
 core::sim::Trace build_trace(const Recorder& rec, ClockMode clock, std::size_t steps, double dt_s,
                              std::size_t& filled) {
   core::sim::Trace trace(core::sim::trace_columns());
   trace.reserve_rows(steps);
+  const core::sim::TraceRowBuilder row_builder(trace.columns());
   std::vector<double> row(trace.cols());
   const auto& M = rec.measurements();
   const auto& E = rec.estimates();
@@ -236,7 +224,7 @@ core::sim::Trace build_trace(const Recorder& rec, ClockMode clock, std::size_t s
     }
     const idl::JointMeasurement& m = *last_m;
     const idl::GroundTruth& g = *last_g;
-    fill_row(trace.columns(), static_cast<double>(k) * dt_s, m, *last_e, *last_c, g, row);  // t_k as the simulator
+    row_builder.fill(trace_sample(static_cast<double>(k) * dt_s, m, *last_e, *last_c, g), row);  // t_k as the simulator
     trace.append(row.begin(), row.end());
   }
   return trace;
@@ -278,6 +266,9 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
     if (o.on_event) o.on_event(line);
   };
   const std::size_t steps = static_cast<std::size_t>(std::lround(scenario.sim.duration_s / scenario.sim.dt_s));
+  if (scenario.sim.command_loss_s(1) > scenario.sim.command_loss_s(0))
+    throw LaunchError("", "sim.command_loss_s is a `ptsurg sim` drill; over DDS, lose the commands by stopping "
+                          "the controller (docs/safety.md)");
   LaunchResult result;
   result.timing = loop_timing(scenario, o.qos_margin_s);
 
@@ -491,6 +482,7 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
   }
   if (o.clock == ClockMode::kRealtime) result.realtime = realtime_stats(*recorder);
   result.metrics = core::sim::compute_metrics(scenario, result.trace, journal_alarms(journal_file, journal_seq0));
+  result.metrics.holds = core::sim::hold_records(result.trace);
   result.metrics.wall_s = result.wall_s;
   result.metrics.us_per_step = steps > 0 ? 1e6 * result.wall_s / static_cast<double>(steps) : 0.0;
   if (result.metrics.controller.empty()) result.metrics.controller = core::controller::to_string(scenario.controller);
