@@ -15,6 +15,7 @@ sim:
   duration_s: 30.0        # paper 4.2 (t = [0, 30])
   dt_s: 0.001             # chosen: 1 kHz control period
   plant_substeps: 4       # chosen: RK4 substeps (ω·h = 0.14 for the 548 rad/s bending mode)
+  command_loss_s: [0, 0]  # chosen: no lost commands (a `ptsurg sim` drill: docs/safety.md §8)
 
 robot:                    # two-segment PCC robot, paper Table 1
   segment_length_m: [0.15, 0.15]    # derived: Table 1 l = 0.3 m split equally over l1, l2
