@@ -112,7 +112,7 @@ struct Loop {
     sensor.push_truth(t, plant.theta_rad());
     const Vec2 y = sensor.measure(t);
     if (k == 0) {
-      observer.reset(t, y, (Vec4() << y, Vec2::Zero()).finished());
+      observer.reset(t, y);
       controller.reset(t, y);
     }
     while (next_event < events.size() && events[next_event] <= t + 0.5 * dt_s) {

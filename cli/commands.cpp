@@ -36,7 +36,9 @@ core::sim::Scenario load(const RunOptions& o) {
     }
     overrides.push_back("controller.kind=" + *o.controller);
   }
-  return config::load_scenario(o.scenario_file, overrides);
+  core::sim::Scenario s = config::load_scenario(o.scenario_file, overrides);
+  for (const auto& w : s.feasibility_warnings()) warn(w);
+  return s;
 }
 
 RunProvenance provenance(const RunOptions& o) {

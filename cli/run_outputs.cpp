@@ -143,6 +143,12 @@ std::string metrics_json(const core::sim::Metrics& m, const RunProvenance& run) 
     j.member("tp_s", p.tp_s);
     j.member("error_at_tp", p.error_at_tp);
     j.member("tracking_error_at_tp", p.tracking_error_at_tp);
+    j.member("tracking_error_estimated_at_tp", p.tracking_error_estimated_at_tp);
+    j.member("theta_error_at_tp", p.theta_error_at_tp);
+    j.member("theta_dot_error_at_tp", p.theta_dot_error_at_tp);
+    j.member("fs_error_at_tp", p.fs_error_at_tp);
+    j.member("bound_rad", p.bound_rad);
+    j.member("within_bound", p.within_bound);
     j.end_object();
   }
   j.end_array();

@@ -166,6 +166,20 @@ void describe(V& v, core::timebase::TimeBaseConfig& s) {
   v.field("after_window", s.after_window);
 }
 
+template <>
+struct EnumNames<core::observer::InitialEstimateSource> {
+  static constexpr std::array<std::pair<core::observer::InitialEstimateSource, std::string_view>, 2>
+      values{{{core::observer::InitialEstimateSource::kMeasurement, "measurement"},
+              {core::observer::InitialEstimateSource::kValues, "values"}}};
+};
+
+template <class V>
+void describe(V& v, core::observer::InitialEstimate& s) {
+  v.field("from", s.from);
+  v.field("theta_rad", s.theta_rad);
+  v.field("theta_dot_rad_s", s.theta_dot_rad_s);
+}
+
 template <class V>
 void describe(V& v, core::observer::ObserverConfig& s) {
   v.field("timebase", s.timebase);
@@ -177,6 +191,11 @@ void describe(V& v, core::observer::ObserverConfig& s) {
   v.field("pi_theta", s.pi_theta);
   v.field("pi_omega", s.pi_omega);
   v.field("pi_fs", s.pi_fs);
+  v.field("pt_form", s.pt_form);
+  v.field("pi_fa", s.pi_fa);
+  v.field("pt_max_rate_dt", s.pt_max_rate_dt);
+  v.field("initial_estimate", s.initial_estimate);
+  v.field("restart_at_reference_steps", s.restart_at_reference_steps);
   v.field("gamma_l", s.gamma_l);
   v.field("rbf_centres", s.rbf_centres);
   v.field("rbf_width", s.rbf_width);
@@ -198,14 +217,23 @@ void describe(V& v, core::observer::ObserverConfig& s) {
   v.field("healthy_sensor_in_window", s.healthy_sensor_in_window);
 }
 
+template <>
+struct EnumNames<core::controller::DnnInput> {
+  static constexpr std::array<std::pair<core::controller::DnnInput, std::string_view>, 2> values{
+      {{core::controller::DnnInput::kTrackingError, "z"},
+       {core::controller::DnnInput::kPosture, "posture"}}};
+};
+
 template <class V>
 void describe(V& v, core::controller::DnnConfig& s) {
   v.field("layers", s.layers);
   v.field("activations", s.activations);
   v.field("init_weight_scale", s.init_weight_scale);
   v.field("seed", s.seed);
+  v.field("zero_initial_output", s.zero_initial_output);
   v.field("gamma", s.gamma);
   v.field("sigma", s.sigma);
+  v.field("rho_leak", s.rho_leak);
 }
 
 template <class V>
@@ -228,8 +256,14 @@ void describe(V& v, core::controller::PtftcConfig& s) {
   v.field("a_r", s.a_r);
   v.field("k_i", s.k_i);
   v.field("pt_form", s.pt_form);
+  v.field("pt_max_rate_dt", s.pt_max_rate_dt);
   v.field("reference_model", s.reference_model);
   v.field("dnn", s.dnn);
+  v.field("dnn_input", s.dnn_input);
+  v.field("dnn_output_scale", s.dnn_output_scale);
+  v.field("dnn_prediction_gain", s.dnn_prediction_gain);
+  v.field("dnn_tracking_gain", s.dnn_tracking_gain);
+  v.field("dnn_quasi_static_rad_s", s.dnn_quasi_static_rad_s);
   v.field("m_gain", s.m_gain);
   v.field("k_delta", s.k_delta);
   v.field("gamma_delta", s.gamma_delta);

@@ -31,6 +31,8 @@ struct ControlOutput {
   Vec2 theta_hat_rad = Vec2::Zero();       ///< the position estimate the law used
   Vec2 theta_dot_hat_rad_s = Vec2::Zero(); ///< the velocity estimate the law used
   std::array<bool, 2> saturated{false, false};
+  double dnn_output_norm = 0.0;  ///< ‖φ̂‖ as applied (acceleration units for ẑ input, N·m for posture)
+  double dnn_weight_norm = 0.0;  ///< Frobenius norm of the DNN's weights
 };
 
 class Controller {

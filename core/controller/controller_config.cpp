@@ -23,10 +23,22 @@ void PtftcConfig::validate(const std::string& prefix) const {
   check::all_finite(prefix + ".a_m", a_m);
   check::all_finite(prefix + ".a_r", a_r);
   check::positive(prefix + ".k_i", k_i);
+  check::positive(prefix + ".pt_max_rate_dt", pt_max_rate_dt);
+  if (pt_max_rate_dt > 0.5)
+    throw ConfigError(prefix + ".pt_max_rate_dt",
+                      "must be <= 0.5 (the scaled poles of A_r must change slowly per step; got " +
+                          std::to_string(pt_max_rate_dt) + ")");
   dnn.validate(prefix + ".dnn");
-  if (dnn.layers.front() != 7 || dnn.layers.back() != 2)
+  const int inputs = dnn_input == DnnInput::kPosture ? 3 : 7;
+  if (dnn.layers.front() != inputs || dnn.layers.back() != 2)
     throw ConfigError(prefix + ".dnn.layers",
-                      "must start with 7 (ẑ and the bias) and end with 2 (one output per joint)");
+                      dnn_input == DnnInput::kPosture
+                          ? "must start with 3 (θ and the bias, dnn_input: posture) and end with 2"
+                          : "must start with 7 (ẑ and the bias) and end with 2 (one output per joint)");
+  check::positive(prefix + ".dnn_output_scale", dnn_output_scale);
+  check::non_negative(prefix + ".dnn_prediction_gain", dnn_prediction_gain);
+  check::non_negative(prefix + ".dnn_tracking_gain", dnn_tracking_gain);
+  check::positive(prefix + ".dnn_quasi_static_rad_s", dnn_quasi_static_rad_s);
   check::all_finite(prefix + ".m_gain", m_gain);
   check::non_negative(prefix + ".k_delta", k_delta);
   check::positive(prefix + ".gamma_delta", gamma_delta);

@@ -14,15 +14,22 @@ enum class ControllerKind { kPtftc, kSmc, kPid };
 ControllerKind controller_kind_from_string(const std::string& key, const std::string& name);
 std::string to_string(ControllerKind k);
 
-/// How ρ enters the prescribed-time term of (77).
-enum class PtForm {
-  kLinear,     ///< −ρ K_r ẑ, as printed
-  kTimeScaled  ///< −K_r diag(ρ², ρ, ρ³) ẑ over [θ, θ̇, σ]: ρ rescales time (docs/control-design.md)
-};
+/// How ρ enters the prescribed-time term of (77): kLinear −ρ K_r ẑ as printed;
+/// kTimeScaled −K_r diag(ν², ν, ν³) ẑ over [θ, θ̇, σ] inside the window, ν = ρ/T_p clipped
+/// at pt_max_rate_dt/dt, 0 outside: the poles of A_r scaled by ν (docs/control-design.md §0).
+using PtForm = timebase::PtForm;
 
 enum class ReferenceModelMode {
   kSetpoint,  ///< x_m = [r; ṙ; 0]: A_m shapes the error dynamics (default, docs/control-design.md)
   kFilter     ///< x_m integrates (59) driven by r, as written in the paper
+};
+
+/// What the DNN of (75) is fed and what it learns (docs/control-design.md §2.5).
+enum class DnnInput {
+  kTrackingError,  ///< φ̂(ẑ) as printed in (75)/(77), trained by (79) on ℬᵀPẑ + 𝓜e_y
+  kPosture         ///< φ̂(θ) (N·m, scaled by dnn_output_scale): the posture-dependent force the
+                   ///< nominal model misses, learnt from the observer's f̂_a (prediction error
+                   ///< f̂_a − φ̂(θ̂) while quasi-static) plus (79)'s tracking term, fed forward at r
 };
 
 struct PtftcConfig {
@@ -34,8 +41,16 @@ struct PtftcConfig {
   Mat6 a_r = Mat6::Zero();
   double k_i = 1.0;  ///< K_I of (56)
   PtForm pt_form = PtForm::kLinear;
+  /// kTimeScaled: the clip of ν, as ν·dt (the fastest scaled pole of A_r moves ≤ this
+  /// fraction of itself per step; docs/control-design.md §0).
+  double pt_max_rate_dt = 0.1;
   ReferenceModelMode reference_model = ReferenceModelMode::kSetpoint;
   DnnConfig dnn{};
+  DnnInput dnn_input = DnnInput::kTrackingError;
+  double dnn_output_scale = 1.0;       ///< kPosture: N·m per unit of network output
+  double dnn_prediction_gain = 1.0;    ///< kPosture: weight of f̂_a − φ̂(θ̂) in the drive g
+  double dnn_tracking_gain = 1.0;      ///< weight of (79)'s ℬᵀPẑ + 𝓜e_y in the drive g
+  double dnn_quasi_static_rad_s = 0.5; ///< kPosture: the prediction term learns while ‖θ̂̇‖∞ < this
   Mat2 m_gain = (Mat2() << -0.3373, -0.3444, -0.3444, -0.3381).finished();  ///< 𝓜 (Appendix F)
   double k_delta = 1.0, gamma_delta = 1.0, sigma_delta = 1.0, alpha6 = 1.0;  ///< (78)
   double delta_min = 1.0e-6;  ///< guard of (78) at ‖Δ‖ → 0

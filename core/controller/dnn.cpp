@@ -86,8 +86,9 @@ void DnnConfig::validate(const std::string& prefix) const {
                         "must be tanh, logistic or linear");
   }
   check::non_negative(prefix + ".init_weight_scale", init_weight_scale);
-  check::positive(prefix + ".gamma", gamma);
+  check::non_negative(prefix + ".gamma", gamma);
   check::non_negative(prefix + ".sigma", sigma);
+  check::non_negative(prefix + ".rho_leak", rho_leak);
 }
 
 Dnn::Dnn(const DnnConfig& config) : config_(config) {
@@ -124,11 +125,18 @@ void Dnn::draw_weights() {
       w.data()[i] = config_.init_weight_scale * (2.0 * u - 1.0);
     }
   }
+  if (config_.zero_initial_output) weights_.back().setZero();
   forward_stale_ = true;
   sens_valid_ = false;
 }
 
 void Dnn::reset() { draw_weights(); }
+
+double Dnn::weight_norm() const {
+  double s = 0.0;
+  for (const auto& w : weights_) s += w.squaredNorm();
+  return std::sqrt(s);
+}
 
 bool Dnn::weights_finite() const {
   for (const auto& w : weights_)
@@ -195,7 +203,7 @@ void Dnn::update(const Eigen::Ref<const Eigen::VectorXd>& g, double rho, double 
   assert(g.size() == output_dim());
   refresh();  // every Ψ_j (through S_j, h_j) at the current weights, before any change
   const double gain = dt_s * config_.gamma;
-  const double decay = 1.0 - gain * (config_.sigma + rho);
+  const double decay = std::exp(-gain * (config_.sigma + config_.rho_leak * rho));
   const std::size_t n = weights_.size();
   // All S_jᵀ g first: S_j depends on the weights of the layers above j.
   for (std::size_t j = 0; j < n; ++j) sens_t_g_[j].noalias() = sens_[j].transpose().lazyProduct(g);

@@ -15,12 +15,13 @@
 // and Ψ_j = S_j ⊗ h_jᵀ, i.e. column r + c·l_j of Ψ_j is h_j(r) · S_j(:, c)
 // (entry (r, c) of ϑ̂_j is Vec index r + c·l_j); this is Ξ_j (I ⊗ ψ̂_jᵀ) of (27).
 //
-// Weight law (79), explicit Euler over dt:
-//   Vec(ϑ̂_j) ← Vec(ϑ̂_j) + dt · Γ_ϑ ( −σ_ϑ Vec(ϑ̂_j) − ρ Vec(ϑ̂_j) + Ψ_jᵀ g ),
+// Weight law (79) over dt, the leak integrated exactly and the drive held:
+//   Vec(ϑ̂_j) ← e^{−dt Γ_ϑ (σ_ϑ + κ_ρ ρ)} Vec(ϑ̂_j) + dt · Γ_ϑ Ψ_jᵀ g,
 //   g = Bᵀ P ẑ + M e_y  (dim output), supplied by the controller.
-// Every Ψ_j is taken at the last forward() input with the weights before the
-// step. Implemented as ϑ̂_j ← (1 − dt Γ (σ + ρ)) ϑ̂_j + dt Γ h_j (S_jᵀ g)ᵀ, which is
-// the same law (Ψ_jᵀ g reshaped to l_j × l_{j+1} is h_j (S_jᵀ g)ᵀ).
+// (Explicit Euler on the leak, 1 − dt Γ (σ + ρ), flips sign once Γ ρ dt > 1, which a
+// growing ρ reaches inside a window.) Every Ψ_j is taken at the last forward() input
+// with the weights before the step. Implemented as ϑ̂_j ← a ϑ̂_j + dt Γ h_j (S_jᵀ g)ᵀ
+// (Ψ_jᵀ g reshaped to l_j × l_{j+1} is h_j (S_jᵀ g)ᵀ).
 //
 // Initial weights: std::mt19937_64(seed), drawn layer by layer in Vec order,
 // each w = scale · (2u − 1) with u = (raw >> 11) · 2⁻⁵³ ∈ [0, 1) — the same on
@@ -50,11 +51,15 @@ struct DnnConfig {
                                       Activation::kLinear};  ///< one per weight layer
   double init_weight_scale = 0.1;  ///< initial weights uniform in ±scale (fixed seed)
   std::uint64_t seed = 1234;
-  double gamma = 1.0;  ///< Γ_ϑ (scalar × I)
+  /// The last weight layer starts at zero (the hidden layers as drawn): φ̂ ≡ 0 until it
+  /// learns, so "learning off" (gamma 0) is exactly the controller without the network.
+  bool zero_initial_output = false;
+  double gamma = 1.0;  ///< Γ_ϑ (scalar × I); 0 switches learning off (the ablation)
   double sigma = 1.0;  ///< σ_ϑ (scalar × I)
+  double rho_leak = 1.0;  ///< κ_ρ: the leak of (79) is −(σ_ϑ + κ_ρ ρ)ϑ̂ (paper: κ_ρ = 1)
 
   /// ≥ 2 layers, sizes in [1, kMaxLayerWidth], #activations = #layers − 1,
-  /// init_weight_scale ≥ 0, gamma > 0, sigma ≥ 0, all finite.
+  /// init_weight_scale ≥ 0, gamma ≥ 0, sigma ≥ 0, rho_leak ≥ 0, all finite.
   void validate(const std::string& prefix) const;
   static constexpr int kMaxLayerWidth = 4096;
 };
@@ -84,6 +89,7 @@ class Dnn {
     return weights_[static_cast<std::size_t>(j)];
   }
   bool weights_finite() const;
+  double weight_norm() const;  ///< Frobenius norm over all layers
 
   void reset();  ///< re-draws the initial weights from the seed
   const DnnConfig& config() const { return config_; }

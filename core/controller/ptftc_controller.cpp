@@ -72,18 +72,27 @@ const ControlOutput& PtftcController::step(const ControlInput& in, double dt_s) 
   }
   z_hat_ = x_hat - x_m_;
 
-  // Prescribed-time term: −ρ K_r ẑ as printed, or with ρ rescaling time.
+  // Prescribed-time term: −ρ K_r ẑ as printed, or K_r's poles scaled by the rate ν
+  // (s → s/ν: diag(ν², ν, ν³) over [θ, θ̇, σ]) inside the window and off outside it.
   Vec6 z_pt = z_hat_;
   if (config_.pt_form == PtForm::kTimeScaled) {
-    z_pt.head<2>() *= rho * rho;
-    z_pt.segment<2>(2) *= rho;
-    z_pt.tail<2>() *= rho * rho * rho;
+    nu_ = dt_s > 0.0 ? tbg_.rate(in.t_s, config_.pt_max_rate_dt / dt_s) : 0.0;
+    z_pt.head<2>() *= nu_ * nu_;
+    z_pt.segment<2>(2) *= nu_;
+    z_pt.tail<2>() *= nu_ * nu_ * nu_;
   } else {
     z_pt *= rho;
   }
   const Vec6& x_bar = config_.reference_model == ReferenceModelMode::kSetpoint ? z_hat_ : x_hat;
-  const Vec2 phi = dnn_.forward(z_hat_);
+  const bool posture = config_.dnn_input == DnnInput::kPosture;
+  // (77)'s −φ̂(ẑ) in acceleration units; with posture input φ̂(θ) is a force, applied below.
+  const Vec2 phi = posture ? Vec2::Zero() : Vec2(dnn_.forward(z_hat_));
   const Vec2 v = -k_ * x_bar - k_r_ * z_pt + config_.k_delta * delta_ - phi;  // (77)
+  Vec2 phi_th = Vec2::Zero(), phi_r = Vec2::Zero();  // posture: φ̂(θ̂), φ̂(r) in N·m
+  if (posture) {
+    phi_th = config_.dnn_output_scale * dnn_.forward(th);
+    phi_r = config_.dnn_output_scale * dnn_.forward(in.r_rad);
+  }
 
   Vec2 u;
   Mat2 m_bar;
@@ -97,7 +106,13 @@ const ControlOutput& PtftcController::step(const ControlInput& in, double dt_s) 
     m_bar = model_.inertia(Vec2::Zero());
     u = m_bar * v;
   }
-  if (config_.compensate_actuator_fault) u -= fa_predictor_.step(in.fa_hat, dt_s);
+  if (config_.compensate_actuator_fault) {
+    // With posture learning, the part of f̂_a that φ̂ explains at θ̂ is replaced by its value
+    // at the reference: f̂_a − φ̂(θ̂) + φ̂(r).
+    u -= fa_predictor_.step(in.fa_hat - phi_th, dt_s) + phi_r;
+  } else {
+    u -= phi_r;
+  }
   const Vec2 u_s = channels::saturate(u, u_max_);  // (35)
 
   if (dt_s > 0.0) {
@@ -111,11 +126,21 @@ const ControlOutput& PtftcController::step(const ControlInput& in, double dt_s) 
       const Vec2 mdu = config_.m_gain.transpose() * du;
       frac = (std::abs(bpz.dot(du)) + std::abs(in.e_y.dot(mdu)) + config_.alpha6 * mdu.squaredNorm()) / dn2;
     }
-    delta_ += dt_s * config_.gamma_delta *
-              (-config_.sigma_delta * delta_ - rho * delta_ - frac * delta_ + du);
-    // (79): g = ℬᵀPẑ + 𝓜 e_y
-    const Vec2 g = bpz + config_.m_gain * in.e_y;
-    dnn_.update(g, rho, dt_s);
+    // The leak −(σ_Δ + ρ + frac)Δ integrated exactly over the step (drive Δu held): explicit
+    // Euler diverges once Γ_Δ ρ dt > 2, which a growing ρ reaches inside a window.
+    const double leak = config_.gamma_delta * (config_.sigma_delta + rho + frac);
+    const double a = std::exp(-leak * dt_s);
+    const double drive_gain = leak > 0.0 ? (1.0 - a) / leak : dt_s;
+    delta_ = a * delta_ + drive_gain * config_.gamma_delta * du;
+    // (79): g = ℬᵀPẑ + 𝓜 e_y (weighted), plus with posture input the prediction error
+    // f̂_a − φ̂(θ̂) while quasi-static (the gradient of ½‖f̂_a − φ̂(θ̂)‖² up to Γ's scale).
+    Vec2 g = config_.dnn_tracking_gain * (bpz + config_.m_gain * in.e_y);
+    if (posture) {
+      if (om.cwiseAbs().maxCoeff() < config_.dnn_quasi_static_rad_s)
+        g += config_.dnn_prediction_gain * (in.fa_hat - phi_th);
+      dnn_.forward(th);  // Ψ_j at θ̂, where f̂_a was booked
+    }
+    if (config_.dnn.gamma > 0.0) dnn_.update(g, rho, dt_s);
     // (56) and, in filter mode, (59).
     sigma_ += dt_s * config_.k_i * (th - in.r_rad);
     if (config_.reference_model == ReferenceModelMode::kFilter) {
@@ -129,6 +154,8 @@ const ControlOutput& PtftcController::step(const ControlInput& in, double dt_s) 
   out_.u_s_nm = u_s;
   out_.delta = delta_;
   out_.rho = rho;
+  out_.dnn_output_norm = posture ? phi_r.norm() : phi.norm();
+  out_.dnn_weight_norm = dnn_.weight_norm();
   out_.theta_hat_rad = th;
   out_.theta_dot_hat_rad_s = om;
   for (int i = 0; i < 2; ++i) out_.saturated[static_cast<std::size_t>(i)] = u_s(i) != u(i);

@@ -54,6 +54,7 @@ class PtftcController final : public Controller {
   Vec6 x_m_ = Vec6::Zero();
   Vec2 delta_ = Vec2::Zero();
   Vec6 z_hat_ = Vec6::Zero();
+  double nu_ = 0.0;  // kTimeScaled: the rate ν of the present step
   ControlOutput out_;
 };
 

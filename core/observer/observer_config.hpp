@@ -14,6 +14,27 @@ enum class ObserverInputSource {
   kApplied     ///< u_τ = sat(u(t − τ(t))) as reported by the actuator drive with each measurement
 };
 
+/// Where the observer's initial state estimate comes from.
+enum class InitialEstimateSource {
+  kMeasurement,  ///< θ̂(0) = y(0), θ̂̇(0) = 0 (the healthy-sensor prior)
+  kValues        ///< θ̂(0), θ̂̇(0) as given: an initial estimation error the window must remove
+};
+
+struct InitialEstimate {
+  InitialEstimateSource from = InitialEstimateSource::kMeasurement;
+  Vec2 theta_rad = Vec2::Zero();        ///< kValues: θ̂(0)
+  Vec2 theta_dot_rad_s = Vec2::Zero();  ///< kValues: θ̂̇(0)
+  /// [θ̂(0); θ̂̇(0)] for a first measurement y0.
+  Vec4 xi_hat0(const Vec2& y0_rad) const {
+    Vec4 x;
+    if (from == InitialEstimateSource::kValues)
+      x << theta_rad, theta_dot_rad_s;
+    else
+      x << y0_rad, Vec2::Zero();
+    return x;
+  }
+};
+
 struct ObserverConfig {
   /// ρ_o of (29) with T_{p,o}, k_o, g_o. Released to k_o after the window by default.
   timebase::TimeBaseConfig timebase{1.0, 1.0e-10, 3.0, 1.0e3, timebase::AfterWindow::kRelease};
@@ -25,6 +46,17 @@ struct ObserverConfig {
   double l_fa = 0.0;
   /// Π: prescribed-time injection, scaled by ρ_o: [pi_theta·I; pi_omega·I; pi_fs·I].
   double pi_theta = 1.0e-3, pi_omega = 1.0e-3, pi_fs = 0.0;
+  /// kLinear: −ρ_o Π s as printed (Π of Table 2 is 1e-3: inert). kTimeScaled: inside the
+  /// window [t0, t0 + T_p) the output injection is a prescribed-time extended-state
+  /// observer on [θ̂, θ̂̇, f̂_a]: gains pi_theta·ν, pi_omega·ν², pi_fa·ν³ (ν = ρ_o/T_p clipped
+  /// at pt_max_rate_dt/dt), ξ̂_fs held at its value at t0 (docs/control-design.md §0).
+  timebase::PtForm pt_form = timebase::PtForm::kLinear;
+  double pi_fa = 0.0;            ///< kTimeScaled: the f̂_a coefficient (pi_* = 6, 12, 8 is (s + 2ν)³)
+  double pt_max_rate_dt = 0.1;   ///< kTimeScaled: clip of ν as ν·dt
+  InitialEstimate initial_estimate{};
+  /// kTimeScaled: a new window at each reference step as well as at the start (the paper's
+  /// events); off, the window is the start-up one only (docs/control-design.md §0).
+  bool restart_at_reference_steps = false;
   double gamma_l = 1.0e-3;  ///< Γ_L of (46)
   int rbf_centres = 10;     ///< l of (16)
   double rbf_width = 1.0;   ///< ϱ of the Gaussian basis

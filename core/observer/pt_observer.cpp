@@ -25,6 +25,28 @@ void ObserverConfig::validate(const std::string& prefix) const {
                       "must be an integer in [1, 500] (got " + std::to_string(rbf_centres) + ")");
   check::positive(prefix + ".rbf_width", rbf_width);
   check::positive(prefix + ".rbf_span_rad", rbf_span_rad);
+  check::non_negative(prefix + ".pi_fa", pi_fa);
+  check::positive(prefix + ".pt_max_rate_dt", pt_max_rate_dt);
+  if (pt_max_rate_dt > 0.5)
+    throw ConfigError(prefix + ".pt_max_rate_dt",
+                      "must be <= 0.5: the scaled poles (2ν for pi = 6, 12, 8) must stay inside RK4's "
+                      "stability region at every step (got " + std::to_string(pt_max_rate_dt) + ")");
+  if (pt_form == timebase::PtForm::kTimeScaled) {
+    if (!healthy_sensor_in_window)
+      throw ConfigError(prefix + ".healthy_sensor_in_window",
+                        "must be true with pt_form: time_scaled (the window's law converges the state "
+                        "only while the residual is the state error)");
+    for (auto [k, v] : {std::pair{"pi_theta", pi_theta}, {"pi_omega", pi_omega}})
+      if (!(v > 0.0))
+        throw ConfigError(prefix + "." + k, "must be > 0 with pt_form: time_scaled (got " +
+                                                std::to_string(v) + ")");
+    if (pi_fa > 0.0 && !(pi_theta * pi_omega > pi_fa))
+      throw ConfigError(prefix + ".pi_fa",
+                        "the window's polynomial s³ + pi_theta s² + pi_omega s + pi_fa must be Hurwitz "
+                        "(pi_theta·pi_omega > pi_fa)");
+  }
+  check::all_finite(prefix + ".initial_estimate.theta_rad", initial_estimate.theta_rad);
+  check::all_finite(prefix + ".initial_estimate.theta_dot_rad_s", initial_estimate.theta_dot_rad_s);
 }
 
 namespace {
@@ -127,6 +149,8 @@ void PtObserver::reset(double t0_s, const Vec2& y0_rad, const Vec4& xi_hat0) {
   w_hat_.setZero();
   rho_hat_.fill(0.0);
   fa_hat_.setZero();
+  fs_hold_.setZero();
+  nu_ = 0.0;
   out_ = ObserverOutput{};
   out_.xi_hat = xi_hat0;
   out_.fs_hat.setZero();
@@ -183,23 +207,66 @@ const ObserverOutput& PtObserver::step(const ObserverInput& in, double dt_s) {
     rbf_features(xi0, u_s);
     const Vec6 w_phi = w_hat_.transpose() * phi_;
     const Vec6 constant = g1_ * (v1 + v2 + v3) + m_bar_ * v4 + h_inv_ * (v_eps + (l_hat_ - l_) * y) + w_phi;
-    const Mat62 pi_rho = rho_o * pi_;
-
-    // π̂' of (33), integrated with RK4 over the step (y and u_s held): the
-    // nominal model has a stiff second mode that explicit Euler would not damp.
-    auto deriv = [&](const Vec6& p) {
-      Vec6 xi = p;
-      xi.tail<2>() += y;
-      const Vec2 s = sbar(xi) - y;
-      return Vec6(h_inv_ * (drift(xi, u_s + fa_hat_) - l_ * s) - pi_rho * s + constant);
-    };
-    const Vec6 k1 = deriv(pi_hat_);
-    const Vec6 k2 = deriv(pi_hat_ + 0.5 * dt_s * k1);
-    const Vec6 k3 = deriv(pi_hat_ + 0.5 * dt_s * k2);
-    const Vec6 k4 = deriv(pi_hat_ + dt_s * k3);
-    pi_hat_ += dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-    const bool hold_faults = config_.healthy_sensor_in_window && tbg_.in_window(in.t_s);
-    if (hold_faults) pi_hat_.tail<2>() = -y;  // ξ̂_fs = 0
+    const bool time_scaled = config_.pt_form == timebase::PtForm::kTimeScaled;
+    bool hold_faults = config_.healthy_sensor_in_window && tbg_.in_window(in.t_s);
+    if (!time_scaled) {
+      const Mat62 pi_rho = rho_o * pi_;
+      // π̂' of (33), integrated with RK4 over the step (y and u_s held): the
+      // nominal model has a stiff second mode that explicit Euler would not damp.
+      auto deriv = [&](const Vec6& p) {
+        Vec6 xi = p;
+        xi.tail<2>() += y;
+        const Vec2 s = sbar(xi) - y;
+        return Vec6(h_inv_ * (drift(xi, u_s + fa_hat_) - l_ * s) - pi_rho * s + constant);
+      };
+      const Vec6 k1 = deriv(pi_hat_);
+      const Vec6 k2 = deriv(pi_hat_ + 0.5 * dt_s * k1);
+      const Vec6 k3 = deriv(pi_hat_ + 0.5 * dt_s * k2);
+      const Vec6 k4 = deriv(pi_hat_ + dt_s * k3);
+      pi_hat_ += dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+      if (hold_faults) pi_hat_.tail<2>() = -y;  // ξ̂_fs = 0
+    } else {
+      // [π̂; f̂_a] integrated together with RK4 (f̂_a is a state of the law, not a slow bias).
+      // Inside the window: the prescribed-time extended-state observer
+      //   θ̂' = θ̂̇ − π_θ ν s,  θ̂̇' = f₀(θ̂, θ̂̇, u_s + f̂_a) − π_ω ν² s,  f̂_a' = −π_fa ν³ M̄(θ̂) s,
+      // s = θ̂ + ξ̂_fs − y with ξ̂_fs held at its value at t0; outside, (33) with the base L and
+      // f̂_a' = −l_fa s.
+      nu_ = tbg_.rate(in.t_s, config_.pt_max_rate_dt / dt_s);
+      const bool window = tbg_.in_window(in.t_s);
+      using Vec8 = Eigen::Matrix<double, 8, 1>;
+      const Mat2 m_th = model_.inertia(xi0.head<2>());
+      auto deriv = [&](const Vec8& x) {
+        Vec6 xi = x.head<6>();
+        xi.tail<2>() += y;
+        if (window) xi.tail<2>() = fs_hold_;
+        const Vec2 fa = x.tail<2>();
+        const Vec2 s = sbar(xi) - y;
+        Vec8 d;
+        if (window) {
+          const Vec6 f = drift(xi, u_s + fa);
+          d.head<2>() = f.head<2>() - config_.pi_theta * nu_ * s + constant.head<2>();
+          d.segment<2>(2) = f.segment<2>(2) - config_.pi_omega * nu_ * nu_ * s + constant.segment<2>(2);
+          d.segment<2>(4).setZero();  // π̂_fs = ξ̂_fs,hold − y, y held over the step
+          d.tail<2>() = -config_.pi_fa * nu_ * nu_ * nu_ * (m_th * s);
+        } else {
+          d.head<6>() = h_inv_ * (drift(xi, u_s + fa) - l_ * s) + constant;
+          d.tail<2>() = -config_.l_fa * s;
+        }
+        return d;
+      };
+      Vec8 x;
+      x << pi_hat_, fa_hat_;
+      if (window) x.segment<2>(4) = fs_hold_ - y;
+      const Vec8 k1 = deriv(x);
+      const Vec8 k2 = deriv(x + 0.5 * dt_s * k1);
+      const Vec8 k3 = deriv(x + 0.5 * dt_s * k2);
+      const Vec8 k4 = deriv(x + dt_s * k3);
+      x += dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+      pi_hat_ = x.head<6>();
+      fa_hat_ = x.tail<2>();
+      if (window) pi_hat_.tail<2>() = fs_hold_ - y;
+      hold_faults = true;  // f̂_a already integrated above
+    }
 
     // Adaptive laws (41)–(47): x' = γ(drive − ρ_o x) each, integrated exactly over the
     // step with drive held (x⁺ = a x + (1 − a) drive/ρ_o, a = e^{−γρ_o dt}); explicit Euler

@@ -63,10 +63,18 @@ class PtObserver {
 
   /// Starts at t0 with ξ̂(0) = [θ̂0; θ̂̇0; 0] (healthy-sensor prior) and restarts ρ_o at t0.
   void reset(double t0_s, const Vec2& y0_rad, const Vec4& xi_hat0);
-  /// Restarts the time-base generator at an event.
-  void restart_timebase(double t0_s) { tbg_.restart(t0_s); }
+  /// Restarts the time-base generator at an event (with kTimeScaled a new window in which
+  /// ξ̂_fs is held at its present value).
+  void restart_timebase(double t0_s) {
+    tbg_.restart(t0_s);
+    fs_hold_ = out_.fs_hat;
+  }
+  /// The prescribed-time rate ν of the present step (kTimeScaled; 0 outside a window).
+  double pt_rate() const { return nu_; }
 
   const ObserverOutput& step(const ObserverInput& in, double dt_s);
+  /// Starts from config().initial_estimate at the first measurement y0.
+  void reset(double t0_s, const Vec2& y0_rad) { reset(t0_s, y0_rad, config_.initial_estimate.xi_hat0(y0_rad)); }
   const ObserverOutput& output() const { return out_; }
 
   /// Ā_L = H⁻¹(Ā − L S̄) for the configured gains.
@@ -103,6 +111,8 @@ class PtObserver {
   // State.
   Vec6 pi_hat_ = Vec6::Zero();
   Vec2 fa_hat_ = Vec2::Zero();
+  Vec2 fs_hold_ = Vec2::Zero();  // kTimeScaled: ξ̂_fs held through the window
+  double nu_ = 0.0;
   Mat62 l_hat_ = Mat62::Zero();
   RbfWeights w_hat_;
   std::array<double, 5> rho_hat_{};

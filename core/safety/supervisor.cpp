@@ -107,7 +107,10 @@ std::span<const AlarmTransition> Supervisor::step(const SupervisorInput& in, dou
 
   // ---- events of the prescribed-time design ----
   if (in.timebase_restart) deadline_.on_event(PtEvent::kTimebaseRestart, t_s);
-  if (in.reference_step) deadline_.on_event(PtEvent::kReferenceStep, t_s);
+  if (in.reference_step) {
+    deadline_.on_event(PtEvent::kReferenceStep, t_s);
+    last_reference_step_s_ = t_s;
+  }
 
   // ---- sensor and actuator faults (isolated per joint) ----
   if (estimate) {
@@ -127,7 +130,12 @@ std::span<const AlarmTransition> Supervisor::step(const SupervisorInput& in, dou
       if (sensor_.active(j)) model_.refresh(sensor_slot_[u], t_s, r.estimate_rad);
       inhibit[u] = model_.alarm(sensor_slot_[u]).open();
     }
-    const auto& a = actuator_.step(t_s, in.fa_hat, inhibit);
+    // A reference step's transient is booked in f̂_a for about the controller's window: an
+    // actuator-fault raise is withheld until t_step + T_p,c (and reported then if it persists).
+    const bool step_window = t_s - last_reference_step_s_ < setup_.controller_tp_s;
+    std::array<bool, kJoints> inhibit_actuator = inhibit;
+    for (bool& b : inhibit_actuator) b = b || step_window;
+    const auto& a = actuator_.step(t_s, in.fa_hat, inhibit_actuator);
     for (int j = 0; j < kJoints; ++j) {
       const auto u = static_cast<std::size_t>(j);
       const auto& r = a[u];

@@ -103,6 +103,7 @@ class Supervisor {
   AlarmModel model_;
   SensorFaultDetector sensor_;
   ActuatorFaultDetector actuator_;
+  double last_reference_step_s_ = -std::numeric_limits<double>::infinity();
   DeadlineMonitor deadline_;
   DelayMonitor delay_;
   ServiceMonitor services_;

@@ -226,6 +226,15 @@ Metrics compute_metrics(const Scenario& s, const Trace& trace, std::vector<Alarm
     const std::size_t r = std::min(row_at(trace, t0 + tp, dt), rows - 1);
     p.error_at_tp = c.at(r, c.ey);
     p.tracking_error_at_tp = std::hypot(c.at(r, c.e[0]), c.at(r, c.e[1]));
+    auto norm2 = [&](const std::size_t (&a)[2], const std::size_t (&b)[2]) {
+      return std::hypot(c.at(r, a[0]) - c.at(r, b[0]), c.at(r, a[1]) - c.at(r, b[1]));
+    };
+    p.tracking_error_estimated_at_tp = norm2(c.thh, c.r);
+    p.theta_error_at_tp = norm2(c.thh, c.th);
+    p.theta_dot_error_at_tp = norm2(c.thdh, c.thd);
+    p.fs_error_at_tp = norm2(c.fsh, c.fst);
+    p.bound_rad = s.metrics.pt_error_bound_rad;
+    p.within_bound = (kind == "start" ? p.theta_error_at_tp : p.tracking_error_at_tp) <= p.bound_rad;
     m.prescribed_time.push_back(p);
   };
   if (has_observer) pt_record(0.0, "start", s.observer.timebase.tp_s);

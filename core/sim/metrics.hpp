@@ -35,8 +35,16 @@ struct PrescribedTimeRecord {
   double t0_s = 0.0;
   std::string kind;       ///< "start" | "reference_step" | "fault_onset"
   double tp_s = 0.0;
-  double error_at_tp = 0.0;  ///< ‖e_y‖ of the observer at t0 + T_p (rad)
-  double tracking_error_at_tp = 0.0;  ///< ‖θ − r‖ at t0 + T_p of the controller (rad)
+  double error_at_tp = 0.0;  ///< ‖e_y‖ of the observer at t0 + T_p (rad): the residual
+  double tracking_error_at_tp = 0.0;  ///< ‖θ − r‖ at t0 + T_p, true (rad)
+  double tracking_error_estimated_at_tp = 0.0;  ///< ‖θ̂ − r‖ at t0 + T_p, what the loop sees (rad)
+  double theta_error_at_tp = 0.0;      ///< ‖θ̂ − θ‖ at t0 + T_p, true estimation error (rad)
+  double theta_dot_error_at_tp = 0.0;  ///< ‖θ̂̇ − θ̇‖ at t0 + T_p (rad/s)
+  double fs_error_at_tp = 0.0;         ///< ‖ξ̂_fs − ξ_fs‖ at t0 + T_p (ξ_fs = y − θ, rad)
+  double bound_rad = 0.0;              ///< metrics.pt_error_bound_rad
+  /// The window's own error within the bound: θ estimation for "start", true tracking
+  /// for "reference_step".
+  bool within_bound = false;
 };
 
 /// One alarm raised by the safety supervisor (a new episode: cleared/latched → active).

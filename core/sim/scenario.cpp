@@ -1,6 +1,10 @@
 #include "core/sim/scenario.hpp"
 
+#include "core/model/robot_model.hpp"
+
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace ptsurg::core::sim {
 
@@ -116,6 +120,56 @@ void Scenario::validate() const {
   pid.validate("controller.pid");
   metrics.validate("metrics");
   safety.validate("safety");
+}
+
+namespace {
+std::string fmt3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
+}  // namespace
+
+std::vector<std::string> Scenario::feasibility_warnings() const {
+  std::vector<std::string> w;
+  if (controller != controller::ControllerKind::kPtftc) return w;
+  const double tau = channels.max_input_delay_s(), h = channels.max_output_delay_s();
+  const double tp_c = ptftc.timebase.tp_s, tp_o = observer.timebase.tp_s;
+  if (tp_o <= h)
+    w.push_back("observer.timebase.tp_s = " + fmt3(tp_o) + " s is not longer than the output delay bound h_max = " +
+                fmt3(h) + " s: the estimate at t0 + T_p is of a measurement older than the window");
+  if (tp_c <= tau + h)
+    w.push_back("controller.ptftc.timebase.tp_s = " + fmt3(tp_c) + " s is not longer than the loop's delay bound "
+                "tau_max + h_max = " + fmt3(tau + h) + " s: a command cannot act and be seen within the window");
+  // Actuator authority: the shortest time to move the largest step Δ with the acceleration the
+  // limit leaves after the static load at the target, bang-bang: 2·sqrt(Δ / a_max).
+  const model::RobotModel m(robot);
+  Vec2 prev = initial_theta_rad;
+  double worst_t = 0.0, worst_step = 0.0;
+  std::vector<double> times{0.0};
+  for (double te : reference.event_times()) times.push_back(te);
+  for (double te : times) {
+    const Vec2 r = reference.value(te);
+    const Mat2 inertia = m.inertia(r);
+    const Vec2 load = m.potential_force(r).cwiseAbs();
+    for (int j = 0; j < 2; ++j) {
+      const double d = std::abs(r(j) - prev(j));
+      const double spare = channels.u_max_nm(j) - load(j);
+      if (d <= 0.0) continue;
+      if (!(spare > 0.0)) {
+        w.push_back("reference at t = " + fmt3(te) + " s: joint " + std::to_string(j + 1) +
+                    " needs more than channels.u_max_nm to hold the target");
+        continue;
+      }
+      const double t_min = 2.0 * std::sqrt(d * inertia(j, j) / spare);
+      if (t_min > worst_t) worst_t = t_min, worst_step = d;
+    }
+    prev = r;
+  }
+  if (worst_t >= tp_c)
+    w.push_back("controller.ptftc.timebase.tp_s = " + fmt3(tp_c) + " s is shorter than the " + fmt3(worst_t) +
+                " s the actuator limit needs for the largest reference step (" + fmt3(worst_step) + " rad)");
+  return w;
 }
 
 }  // namespace ptsurg::core::sim

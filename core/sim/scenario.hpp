@@ -82,6 +82,10 @@ struct Scenario {
   /// The true plant: robot with the uncertainty applied.
   model::RobotParams plant_params() const;
   void validate() const;  ///< throws ConfigError(dotted key, reason)
+  /// Prescribed times that cannot be met (docs/control-design.md §0): a T_p shorter than the
+  /// delay bound its loop must cross, or than the time the actuator limit allows for the
+  /// largest reference step. One message per problem, naming the key and the bound.
+  std::vector<std::string> feasibility_warnings() const;
 };
 
 }  // namespace ptsurg::core::sim

@@ -21,7 +21,7 @@ std::vector<std::string> trace_columns() {
           "f_s_2",     "f_a_1",      "f_a_2",      "fa_hat_1",   "fa_hat_2",      "tau_1",      "tau_2",     "h_1",
           "h_2",       "u_1",        "u_2",        "u_s_1",      "u_s_2",     "force_1",
           "force_2",   "e_1",        "e_2",        "e_y_norm",   "rho_o",     "rho_c",
-          "delta_1",   "delta_2",    "tip_x",      "tip_z"};
+          "delta_1",   "delta_2",    "tip_x",      "tip_z",      "dnn_out_norm", "dnn_weight_norm"};
 }
 
 std::unique_ptr<controller::Controller> make_controller(const Scenario& s) {
@@ -101,12 +101,13 @@ SimResult simulate(const Scenario& s) {
     sensor.push_truth(t, plant.theta_rad());
     const Vec2 y = sensor.measure(t);
     if (k == 0) {
-      obs.reset(t, y, (Vec4() << y, Vec2::Zero()).finished());
+      obs.reset(t, y);  // observer.initial_estimate
       ctrl->reset(t, y);
     }
     bool reference_step = false;
     while (next_event < events.size() && events[next_event] <= t + 0.5 * dt) {
       ctrl->on_event(t);
+      if (s.observer.restart_at_reference_steps && k > 0) obs.restart_timebase(t);
       ++next_event;
       reference_step = true;
     }
@@ -149,8 +150,8 @@ SimResult simulate(const Scenario& s) {
                              c.u_nm(0),  c.u_nm(1),   c.u_s_nm(0), c.u_s_nm(1), force(0),
                              force(1),   e(0),        e(1),        use_observer ? o.e_y.norm() : 0.0,
                              use_observer ? o.rho_o : 0.0, c.rho, c.delta(0), c.delta(1), tip(0),
-                             tip(2)};
-    static_assert(sizeof(values) / sizeof(values[0]) == 42);
+                             tip(2),     c.dnn_output_norm, c.dnn_weight_norm};
+    static_assert(sizeof(values) / sizeof(values[0]) == 44);
     for (std::size_t i = 0; i < row.size(); ++i) {
       if (!std::isfinite(values[i])) diverged(k, t, "value of trace column '" + trace.columns()[i] + "'");
       row[i] = values[i];

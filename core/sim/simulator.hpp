@@ -54,7 +54,8 @@ SimResult simulate(const Scenario& scenario);
 ///   fs_true_1, fs_true_2 (ξ_fs = y − θ), f_s_1, f_s_2, f_a_1, f_a_2,
 ///   fa_hat_1, fa_hat_2 (estimated actuator fault), tau_1, tau_2,
 ///   h_1, h_2, u_1, u_2, u_s_1, u_s_2, force_1, force_2 (applied generalised force),
-///   e_1, e_2 (θ − r), e_y_norm, rho_o, rho_c, delta_1, delta_2, tip_x, tip_z.
+///   e_1, e_2 (θ − r), e_y_norm, rho_o, rho_c, delta_1, delta_2, tip_x, tip_z,
+///   dnn_out_norm (‖φ̂‖ as applied), dnn_weight_norm (the DNN weights' Frobenius norm).
 /// Baselines have no observer: their theta_hat is the measurement, their
 /// theta_dot_hat the filtered difference, fs_hat, fa_hat, e_y_norm, rho_o are 0.
 std::vector<std::string> trace_columns();

@@ -67,4 +67,9 @@ double TimeBaseGenerator::rho(double t_s) const {
   return std::clamp(rho_unclipped(t_s), config_.k_rho, config_.rho_max);
 }
 
+double TimeBaseGenerator::rate(double t_s, double nu_max_per_s) const {
+  if (!in_window(t_s)) return 0.0;
+  return std::min(rho_unclipped(t_s) / config_.tp_s, nu_max_per_s);
+}
+
 }  // namespace ptsurg::core::timebase

@@ -17,6 +17,12 @@ namespace ptsurg::core::timebase {
 
 enum class AfterWindow { kHold, kRelease };
 
+/// How a block's prescribed-time term uses the time base.
+enum class PtForm {
+  kLinear,     ///< gain × ρ(t, t0), as printed in (33) and (77)
+  kTimeScaled  ///< gains as a polynomial in the rate ν = ρ/T_p (time scaling s → s/ν), see rate()
+};
+
 struct TimeBaseConfig {
   double tp_s = 1.0;         ///< prescribed time T_p > 0
   double k_rho = 1.0;        ///< scale k_ρ > 0
@@ -43,6 +49,13 @@ class TimeBaseGenerator {
   double rho_unclipped(double t_s) const;
   /// Unclipped ρ₁(t, t0) of (30); +inf at and after t0 + T_p.
   double rho1(double t_s) const;
+
+  /// Prescribed-time rate ν(t) = ρ(t, t0)/T_p (1/s) inside the window [t0, t0 + T_p),
+  /// clipped at nu_max_per_s (the largest rate the discretisation resolves: the caller
+  /// passes pt_max_rate_dt / dt); 0 before t0 and at and after t0 + T_p. A linear law
+  /// whose gains are scaled as a polynomial in ν (time scaling s → s/ν) drives its error
+  /// to zero within T_p, since ∫ν dt diverges at t0 + T_p (docs/control-design.md §0).
+  double rate(double t_s, double nu_max_per_s) const;
 
   const TimeBaseConfig& config() const { return config_; }
 

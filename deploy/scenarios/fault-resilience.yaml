@@ -78,6 +78,14 @@ observer:                 # prescribed-time descriptor observer, eqs. (31)-(47)
   pi_theta: 1.0         # chosen: Pi of Table 2 is too weak for T_p = 0.2 s (docs/parameters.md)
   pi_omega: 100.0         # chosen: Pi of Table 2 is too weak for T_p = 0.2 s (docs/parameters.md)
   pi_fs: 0.0              # chosen
+  pt_form: linear         # paper (33): -rho_o Pi s as printed (docs/control-design.md section 0)
+  pi_fa: 0.0              # chosen (unused with linear)
+  pt_max_rate_dt: 0.1     # derived (unused with linear): nu*dt clip of time_scaled
+  initial_estimate:
+    from: measurement     # chosen: theta_hat(0) = y(0), theta_dot_hat(0) = 0
+    theta_rad: [0.0, 0.0]
+    theta_dot_rad_s: [0.0, 0.0]
+  restart_at_reference_steps: false  # chosen: one window, at the start
   gamma_l: 10.0          # paper 4.5 (Gamma_L)
   rbf_centres: 20         # paper 4.5 (l)
   rbf_width: 1.0          # chosen
@@ -102,7 +110,7 @@ controller:
   kind: ptftc             # the proposed controller; `ptsurg compare` also runs smc and pid
   ptftc:                  # composite-DNN prescribed-time controller, eqs. (56)-(79)
     timebase:             # rho of (29) for the controller
-      tp_s: 0.2           # paper 4.5 (retuned T_p)
+      tp_s: 0.5           # chosen: paper 4.5 retunes T_p to 0.2 s, shorter than this loop's delay bound 0.35 s (infeasible: the load-time warning); 0.5 s changes no other metric (docs/control-design.md section 0)
       k_rho: 1.0          # chosen: 4.5's k = 5 is unstable with tau up to 0.35 s
       exponent: 3.0       # paper Table 2 (g)
       rho_max: 1.0        # chosen: clip of rho (no gain growth under a 0.35 s delay, docs/control-design.md)
@@ -123,14 +131,22 @@ controller:
       - [0, 1.0, 0, 0, 0, 0]
     k_i: 1.0              # chosen: 4.5 retunes K_I = 12, which makes eq. (86)'s A_m unstable (docs/parameters.md)
     pt_form: linear       # -rho K_r z as printed in (77)
+    pt_max_rate_dt: 0.1   # derived (unused with linear): nu*dt clip of time_scaled
     reference_model: setpoint  # chosen (docs/control-design.md)
     dnn:
       layers: [7, 15, 15, 15, 15, 2]  # paper 4.5 (expanded network)
       activations: [tanh, tanh, tanh, logistic, linear]  # chosen: 4.5 names no activations; 4.1's pattern
       init_weight_scale: 0.1   # chosen
       seed: 1234               # chosen (fixed)
+      zero_initial_output: false  # chosen: all layers drawn
       gamma: 50.0               # paper 4.5 (Gamma_theta_j)
       sigma: 1.0               # paper Table 2 (sigma_theta_j)
+      rho_leak: 1.0            # paper (79): the leak is -(sigma + rho) theta
+    dnn_input: z               # paper (75): phi(z)
+    dnn_output_scale: 1.0      # chosen (unused with z)
+    dnn_prediction_gain: 1.0   # chosen (unused with z)
+    dnn_tracking_gain: 1.0     # paper (79): g = B'Pz + M e_y
+    dnn_quasi_static_rad_s: 0.5  # chosen (unused with z)
     m_gain:               # paper Appendix F (script M)
       - [-0.3373, -0.3444]
       - [-0.3444, -0.3381]

@@ -77,6 +77,14 @@ observer:                 # prescribed-time descriptor observer, eqs. (31)-(47)
   pi_theta: 0.001         # paper Table 2 (Pi = 1e-3)
   pi_omega: 0.001         # paper Table 2 (Pi = 1e-3)
   pi_fs: 0.0              # chosen
+  pt_form: linear         # paper (33): -rho_o Pi s as printed (docs/control-design.md section 0)
+  pi_fa: 0.0              # chosen (unused with linear)
+  pt_max_rate_dt: 0.1     # derived (unused with linear): nu*dt clip of time_scaled
+  initial_estimate:
+    from: measurement     # chosen: theta_hat(0) = y(0), theta_dot_hat(0) = 0
+    theta_rad: [0.0, 0.0]
+    theta_dot_rad_s: [0.0, 0.0]
+  restart_at_reference_steps: false  # chosen: one window, at the start
   gamma_l: 0.001          # paper Table 2 (Gamma_L)
   rbf_centres: 10         # paper Table 2 (l)
   rbf_width: 1.0          # chosen
@@ -122,14 +130,22 @@ controller:
       - [0, 1.0, 0, 0, 0, 0]
     k_i: 1.0              # paper Table 2 (K_I)
     pt_form: linear       # -rho K_r z as printed in (77)
+    pt_max_rate_dt: 0.1   # derived (unused with linear): nu*dt clip of time_scaled
     reference_model: setpoint  # chosen (docs/control-design.md)
     dnn:
       layers: [7, 7, 8, 9, 2]  # paper 4.1 (z (6) + bias, 7/8/9 hidden, 2 outputs)
       activations: [tanh, tanh, logistic, linear]  # paper 4.1
       init_weight_scale: 0.1   # chosen
       seed: 1234               # chosen (fixed)
+      zero_initial_output: false  # chosen: all layers drawn
       gamma: 1.0               # paper Table 2 (Gamma_theta_j)
       sigma: 1.0               # paper Table 2 (sigma_theta_j)
+      rho_leak: 1.0            # paper (79): the leak is -(sigma + rho) theta
+    dnn_input: z               # paper (75): phi(z)
+    dnn_output_scale: 1.0      # chosen (unused with z)
+    dnn_prediction_gain: 1.0   # chosen (unused with z)
+    dnn_tracking_gain: 1.0     # paper (79): g = B'Pz + M e_y
+    dnn_quasi_static_rad_s: 0.5  # chosen (unused with z)
     m_gain:               # paper Appendix F (script M)
       - [-0.3373, -0.3444]
       - [-0.3444, -0.3381]

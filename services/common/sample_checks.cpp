@@ -61,6 +61,8 @@ std::string check_command(const idl::ActuatorCommand& c, double dt_s, const core
         std::pair{"theta_dot_hat_rad_s", all_finite(c.theta_dot_hat_rad_s())}})
     if (!ok) return fmt::format("{} is not finite", name);
   if (!std::isfinite(c.rho())) return "rho is not finite";
+  if (!std::isfinite(c.dnn_output_norm()) || !std::isfinite(c.dnn_weight_norm()))
+    return "dnn_output_norm or dnn_weight_norm is not finite";
   for (int i = 0; i < 2; ++i) {
     const auto j = static_cast<std::size_t>(i);
     if (std::abs(c.u_nm()[j]) > kMaxCommandFactor * u_max_nm(i))

@@ -116,6 +116,8 @@ void ControllerService::step(std::uint64_t k, const idl::StateEstimate& e) {
   cmd.saturated(c.saturated);
   cmd.delta(to_array<2>(c.delta));
   cmd.rho(c.rho);
+  cmd.dnn_output_norm(c.dnn_output_norm);
+  cmd.dnn_weight_norm(c.dnn_weight_norm);
   cmd.theta_hat_rad(to_array<2>(c.theta_hat_rad));
   cmd.theta_dot_hat_rad_s(to_array<2>(c.theta_dot_hat_rad_s));
   cmd.stamp().wall_ns(monotonic_ns());

@@ -63,7 +63,7 @@ void EstimatorService::step(std::uint64_t k, const idl::JointMeasurement& m, con
   e.y_rad(m.y_rad());
   e.observer_active(use_observer_);
   if (use_observer_) {
-    if (first_) observer_->reset(t, y, (Vec4() << y, Vec2::Zero()).finished());
+    if (first_) observer_->reset(t, y);  // observer.initial_estimate
     const core::observer::ObserverOutput& o = observer_->step({t, y, u_s_prev}, first_ ? 0.0 : dt);
     e.xi_hat(to_array<4>(o.xi_hat));
     e.fs_hat_rad(to_array<2>(o.fs_hat));

@@ -193,6 +193,7 @@ void fill_row(const std::vector<std::string>& columns, double t_s, const idl::Jo
       {"rho_c", c.rho()},
       {"delta_1", c.delta()[0]}, {"delta_2", c.delta()[1]},
       {"tip_x", g.tip_m()[0]}, {"tip_z", g.tip_m()[2]},
+      {"dnn_out_norm", c.dnn_output_norm()}, {"dnn_weight_norm", c.dnn_weight_norm()},
   };
   for (std::size_t i = 0; i < columns.size(); ++i) {
     auto it = v.find(columns[i]);

@@ -145,7 +145,8 @@ TEST_CASE("update applies eq. 79 with every Psi_j taken before any change", "[dn
     for (int j = 0; j < dnn.weight_layers(); ++j) {
       const Eigen::VectorXd w = vec(dnn.weights(j));
       const Eigen::MatrixXd psi = dnn.regression(j);
-      expected.push_back(w + dt * c.gamma * (-c.sigma * w - rho * w + psi.transpose() * g));
+      // The leak integrated exactly over dt, the drive Ψ_jᵀg held (dnn.hpp).
+      expected.push_back(std::exp(-dt * c.gamma * (c.sigma + rho)) * w + dt * c.gamma * psi.transpose() * g);
     }
     dnn.update(g, rho, dt);
     for (int j = 0; j < dnn.weight_layers(); ++j) {
@@ -156,7 +157,7 @@ TEST_CASE("update applies eq. 79 with every Psi_j taken before any change", "[dn
   }
 }
 
-TEST_CASE("with g = 0 the weights decay by exactly (1 - dt Gamma (sigma + rho))", "[dnn]") {
+TEST_CASE("with g = 0 the weights decay by exactly exp(-dt Gamma (sigma + rho_leak rho))", "[dnn]") {
   DnnConfig c = architecture_b();
   c.gamma = 2.0;
   c.sigma = 0.4;
@@ -166,13 +167,41 @@ TEST_CASE("with g = 0 the weights decay by exactly (1 - dt Gamma (sigma + rho))"
   for (int j = 0; j < dnn.weight_layers(); ++j) before.push_back(dnn.weights(j));
   const double rho = 7.0, dt = 1e-3;
   dnn.update(Eigen::VectorXd::Zero(dnn.output_dim()), rho, dt);
-  const double factor = 1.0 - dt * c.gamma * (c.sigma + rho);
+  const double factor = std::exp(-dt * c.gamma * (c.sigma + rho));
   for (int j = 0; j < dnn.weight_layers(); ++j) {
     const Eigen::MatrixXd expected = before[static_cast<std::size_t>(j)] * factor;
     // One multiplication by the same factor: equal to the last bit.
     REQUIRE((dnn.weights(j) - expected).cwiseAbs().maxCoeff() <=
             std::numeric_limits<double>::epsilon() * expected.cwiseAbs().maxCoeff());
   }
+  // A leak that Euler would flip in sign (Γρ dt > 1) stays a decay.
+  Dnn fast(c);
+  fast.forward(Eigen::VectorXd::Constant(fast.input_dim(), 0.3));
+  const Eigen::MatrixXd w0 = fast.weights(0);
+  fast.update(Eigen::VectorXd::Zero(fast.output_dim()), 1.0e4, 1e-3);
+  CHECK((fast.weights(0).array() * w0.array() >= 0.0).all());
+  CHECK(fast.weights(0).norm() < 1e-6 * w0.norm());
+  // rho_leak scales ρ's share of the leak: 0 leaves σ alone.
+  DnnConfig no_rho = c;
+  no_rho.rho_leak = 0.0;
+  Dnn d2(no_rho);
+  d2.forward(Eigen::VectorXd::Constant(d2.input_dim(), 0.3));
+  const Eigen::MatrixXd w2 = d2.weights(1);
+  d2.update(Eigen::VectorXd::Zero(d2.output_dim()), rho, dt);
+  CHECK((d2.weights(1) - w2 * std::exp(-dt * c.gamma * c.sigma)).cwiseAbs().maxCoeff() <= 1e-15);
+}
+
+TEST_CASE("zero_initial_output starts the network at phi = 0 with the hidden layers drawn", "[dnn]") {
+  DnnConfig c = architecture_a();
+  c.init_weight_scale = 0.5;
+  c.zero_initial_output = true;
+  Dnn dnn(c);
+  CHECK(dnn.forward(Eigen::VectorXd::Constant(dnn.input_dim(), 0.7)).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(dnn.weights(0).norm() > 0.0);
+  CHECK(dnn.weights(dnn.weight_layers() - 1).norm() == 0.0);
+  // The last layer learns at once (its Ψ is the last hidden layer, non-zero).
+  dnn.update(Eigen::VectorXd::Ones(dnn.output_dim()), 0.0, 0.01);
+  CHECK(dnn.forward(Eigen::VectorXd::Constant(dnn.input_dim(), 0.7)).norm() > 0.0);
 }
 
 TEST_CASE("regression after update reflects the new weights", "[dnn]") {
@@ -302,7 +331,9 @@ TEST_CASE("DnnConfig::validate names the offending key", "[dnn][validate]") {
   CHECK(with([](DnnConfig& c) { c.activations.push_back(Activation::kTanh); }) == p + ".activations");
   CHECK(with([](DnnConfig& c) { c.init_weight_scale = -0.1; }) == p + ".init_weight_scale");
   CHECK(with([](DnnConfig& c) { c.init_weight_scale = kNaN; }) == p + ".init_weight_scale");
-  CHECK(with([](DnnConfig& c) { c.gamma = 0.0; }) == p + ".gamma");
+  CHECK(with([](DnnConfig& c) { c.gamma = -0.5; }) == p + ".gamma");
+  CHECK(with([](DnnConfig& c) { c.gamma = 0.0; }) == "<accepted>");  // learning off
+  CHECK(with([](DnnConfig& c) { c.rho_leak = -1.0; }) == p + ".rho_leak");
   CHECK(with([](DnnConfig& c) { c.gamma = kNaN; }) == p + ".gamma");
   CHECK(with([](DnnConfig& c) { c.sigma = -1.0; }) == p + ".sigma");
   CHECK(with([](DnnConfig& c) { c.sigma = std::numeric_limits<double>::infinity(); }) ==

@@ -9,7 +9,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <random>
 #include <string>
 
@@ -141,4 +143,108 @@ TEST_CASE("condition (54) is checked numerically and failing gains are refused")
     CHECK(e.key() == "observer.l_theta");
     CHECK(std::string(e.what()).find("(54)") != std::string::npos);
   }
+}
+
+namespace {
+
+struct Window {
+  double theta_err = 0.0;      ///< ‖θ̂ − θ‖ at t0 + T_p
+  double theta_dot_err = 0.0;  ///< ‖θ̂̇ − θ̇‖ at t0 + T_p
+  double fs_err = 0.0;         ///< ‖ξ̂_fs − ξ_fs‖ at t0 + T_p
+  double enter_s = 0.0;        ///< from the last time any of the three was outside its bound
+};
+
+constexpr double kThetaBound = 0.02, kThetaDotBound = 0.2, kFsBound = 0.02;
+
+// The observer alone on the nominal plant (healthy sensor, the scenario's delays off), started
+// with ξ̂(0) = [θ(0) + e_θ; e_ω]: the true errors at t0 + T_p and when they entered the bounds.
+Window window(sim::Scenario s, double tp, const Vec2& e_theta, const Vec2& e_omega) {
+  s.uncertainty = sim::Uncertainty{};
+  s.observer.timebase.tp_s = tp;
+  s.observer.initial_estimate.from = observer::InitialEstimateSource::kValues;
+  const Vec2 th0(M_PI / 8, M_PI / 8);
+  s.observer.initial_estimate.theta_rad = th0 + e_theta;
+  s.observer.initial_estimate.theta_dot_rad_s = e_omega;
+  const double dt = s.sim.dt_s;
+  const model::RobotModel model(s.plant_params());
+  sim::Plant plant(s.plant_params(), s.sim.plant_substeps);
+  plant.reset(th0, Vec2::Zero());
+  const channels::ChannelsConfig ch;  // no faults, delays or disturbance
+  channels::ActuatorChannel actuator(ch, dt);
+  channels::SensorChannel sensor(ch, dt, th0);
+  observer::PtObserver obs(s.observer, s.robot);
+  Window w;
+  const long k_tp = std::lround(tp / dt);
+  for (long k = 0; k <= k_tp; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    sensor.push_truth(t, plant.theta_rad());
+    const Vec2 y = sensor.measure(t);
+    const Vec2 u = model.potential_force(th0) + Vec2(0.3 * std::sin(3.0 * t), 0.2 * std::cos(2.0 * t));
+    if (k == 0) obs.reset(t, y);
+    const auto& o = obs.step({t, y, u}, k == 0 ? 0.0 : dt);
+    const double e_th = (o.xi_hat.head<2>() - plant.theta_rad()).norm();
+    const double e_om = (o.xi_hat.tail<2>() - plant.theta_dot_rad_s()).norm();
+    const double e_fs = (o.fs_hat - (y - plant.theta_rad())).norm();
+    if (e_th > kThetaBound || e_om > kThetaDotBound || e_fs > kFsBound) w.enter_s = t + dt;
+    if (k == k_tp) w = {e_th, e_om, e_fs, w.enter_s};
+    actuator.push_command(t, u);
+    plant.advance(actuator, t, dt);
+  }
+  return w;
+}
+
+}  // namespace
+
+TEST_CASE("prescribed time: the true estimation error is within its bound at t0 + T_p for every T_p") {
+  // T_p over the range a user may set, initial errors up to 0.5 rad and 5 rad/s in every
+  // sign combination; the time-scaled law of the shipped model-error scenario.
+  const sim::Scenario s = scenario("model-error.yaml");
+  REQUIRE(s.observer.pt_form == timebase::PtForm::kTimeScaled);
+  const std::vector<double> tps{0.1, 0.2, 0.5, 1.0, 2.0};
+  std::vector<double> worst_enter;
+  for (double tp : tps) {
+    double worst = 0.0;
+    for (double a : {-0.5, 0.5})
+      for (double b : {-5.0, 5.0})
+        for (const Vec2& dir : {Vec2(1.0, 1.0), Vec2(1.0, -1.0)}) {
+          const Window w = window(s, tp, a * dir, b * Vec2(dir(1), dir(0)));
+          INFO("T_p = " << tp << " e_theta = " << a << " e_omega = " << b << ": errors at T_p "
+                        << w.theta_err << " rad, " << w.theta_dot_err << " rad/s, fs " << w.fs_err
+                        << "; entered at " << w.enter_s << " s");
+          CHECK(w.theta_err < kThetaBound);
+          CHECK(w.theta_dot_err < kThetaDotBound);
+          CHECK(w.fs_err < kFsBound);
+          CHECK(w.enter_s < tp);
+          worst = std::max(worst, w.enter_s);
+        }
+    worst_enter.push_back(worst);
+  }
+  // Shrinking T_p shrinks the convergence time: the worst entry time grows with T_p, and
+  // stays a sizeable fraction of it (the convergence is set by T_p, not by fixed poles).
+  for (std::size_t i = 0; i < tps.size(); ++i) {
+    INFO("T_p = " << tps[i] << ": worst entry " << worst_enter[i] << " s");
+    CHECK(worst_enter[i] > 0.3 * tps[i]);
+    if (i > 0) CHECK(worst_enter[i] > worst_enter[i - 1]);
+  }
+}
+
+TEST_CASE("prescribed time ablation: with the printed linear form the convergence ignores T_p") {
+  // pt_form linear with Table 2's Pi and k_o: the fixed gains alone act in the window, so the
+  // entry time is the same whatever T_p, and a window shorter than it is missed.
+  sim::Scenario s = scenario("model-error.yaml");
+  s.observer.pt_form = timebase::PtForm::kLinear;
+  s.observer.pi_theta = s.observer.pi_omega = 1e-3;
+  s.observer.timebase.k_rho = 1e-10;
+  const Vec2 e_th(0.5, 0.5), e_om(5.0, -5.0);
+  const Window lin_05 = window(s, 0.5, e_th, e_om), lin_2 = window(s, 2.0, e_th, e_om);
+  const Window lin_short = window(s, 0.05, e_th, e_om);
+  INFO("linear: entry " << lin_05.enter_s << " s (T_p 0.5), " << lin_2.enter_s << " s (T_p 2), "
+                        << lin_short.enter_s << " s (T_p 0.05)");
+  CHECK(std::abs(lin_2.enter_s - lin_05.enter_s) < 0.05 * lin_2.enter_s);
+  CHECK(lin_short.enter_s >= 0.05);  // missed
+  // The time-scaled law on the same starts: the entry time follows T_p.
+  const sim::Scenario pt = scenario("model-error.yaml");
+  const Window pt_05 = window(pt, 0.5, e_th, e_om), pt_2 = window(pt, 2.0, e_th, e_om);
+  INFO("time_scaled: entry " << pt_05.enter_s << " s (T_p 0.5), " << pt_2.enter_s << " s (T_p 2)");
+  CHECK(pt_2.enter_s > 3.0 * pt_05.enter_s);
 }
