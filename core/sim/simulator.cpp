@@ -21,7 +21,8 @@ std::vector<std::string> trace_columns() {
           "f_s_2",     "f_a_1",      "f_a_2",      "fa_hat_1",   "fa_hat_2",      "tau_1",      "tau_2",     "h_1",
           "h_2",       "u_1",        "u_2",        "u_s_1",      "u_s_2",     "force_1",
           "force_2",   "e_1",        "e_2",        "e_y_norm",   "rho_o",     "rho_c",
-          "delta_1",   "delta_2",    "tip_x",      "tip_z",     "plant_mode", "command_held"};
+          "delta_1",   "delta_2",    "tip_x",      "tip_z",     "plant_mode", "command_held",
+          "dnn_out_norm", "dnn_weight_norm"};
 }
 
 std::unique_ptr<controller::Controller> make_controller(const Scenario& s) {
@@ -135,12 +136,13 @@ SimResult simulate(const Scenario& s) {
     safety = loop::SafetyAction::kNone;
     const Vec2 y = m.y_rad;
     if (k == 0) {
-      obs.reset(t, y, (Vec4() << y, Vec2::Zero()).finished());
+      obs.reset(t, y);  // observer.initial_estimate
       ctrl->reset(t, y);
     }
     bool reference_step = false;
     while (next_event < events.size() && events[next_event] <= t + 0.5 * dt) {
       ctrl->on_event(t);
+      if (s.observer.restart_at_reference_steps && k > 0) obs.restart_timebase(t);
       ++next_event;
       reference_step = true;
     }
@@ -180,6 +182,8 @@ SimResult simulate(const Scenario& s) {
     sample.theta_dot_hat_rad_s = c.theta_dot_hat_rad_s;
     sample.delta = c.delta;
     sample.rho = c.rho;
+    sample.dnn_output_norm = c.dnn_output_norm;
+    sample.dnn_weight_norm = c.dnn_weight_norm;
 
     const bool lost = s.sim.command_lost(t);
     if (lost) ++commands_lost;

@@ -71,7 +71,8 @@ SimResult simulate(const Scenario& scenario);
 ///   e_1, e_2 (θ − r), e_y_norm, rho_o, rho_c, delta_1, delta_2, tip_x, tip_z,
 ///   plant_mode (the JointMeasurement's: 0 run, 1 held by the supervisor, 2 held on
 ///   the command deadline), command_held (1: the step applied not the controller's
-///   command but the last valid or the hold command).
+///   command but the last valid or the hold command), dnn_out_norm (‖φ̂‖ as applied),
+///   dnn_weight_norm (the DNN weights' Frobenius norm).
 /// Baselines have no observer: their theta_hat is the measurement, their
 /// theta_dot_hat the filtered difference, fs_hat, fa_hat, e_y_norm, rho_o are 0.
 std::vector<std::string> trace_columns();

@@ -68,6 +68,8 @@ const std::pair<const char*, Getter> kColumns[] = {
     {"tip_z", [](const TraceSample& s) { return s.tip_m(2); }},
     {"plant_mode", [](const TraceSample& s) { return static_cast<double>(s.plant_mode); }},
     {"command_held", [](const TraceSample& s) { return s.command_held ? 1.0 : 0.0; }},
+    {"dnn_out_norm", [](const TraceSample& s) { return s.dnn_output_norm; }},
+    {"dnn_weight_norm", [](const TraceSample& s) { return s.dnn_weight_norm; }},
 };
 
 }  // namespace

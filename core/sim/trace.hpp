@@ -49,6 +49,7 @@ struct TraceSample {
   Vec2 r_rad = Vec2::Zero(), u_nm = Vec2::Zero(), u_s_nm = Vec2::Zero();
   Vec2 theta_hat_rad = Vec2::Zero(), theta_dot_hat_rad_s = Vec2::Zero(), delta = Vec2::Zero();
   double rho = 0.0;
+  double dnn_output_norm = 0.0, dnn_weight_norm = 0.0;
   // GroundTruth k
   Vec2 theta_rad = Vec2::Zero(), theta_dot_rad_s = Vec2::Zero();
   Vec2 f_s_rad = Vec2::Zero(), f_a_nm = Vec2::Zero(), tau_s = Vec2::Zero(), h_s = Vec2::Zero();

@@ -177,6 +177,8 @@ core::sim::TraceSample trace_sample(double t_s, const idl::JointMeasurement& m, 
   s.theta_hat_rad = to_vec(c.theta_hat_rad());
   s.theta_dot_hat_rad_s = to_vec(c.theta_dot_hat_rad_s());
   s.delta = to_vec(c.delta());
+  s.dnn_output_norm = c.dnn_output_norm();
+  s.dnn_weight_norm = c.dnn_weight_norm();
   s.rho = c.rho();
   s.theta_rad = to_vec(g.theta_rad());
   s.theta_dot_rad_s = to_vec(g.theta_dot_rad_s());
