@@ -2,6 +2,7 @@
 
 #include "core/linalg.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -234,6 +235,18 @@ const ObserverOutput& PtObserver::step(const ObserverInput& in, double dt_s) {
   out_.e_y = y - out_.fs_hat - out_.xi_hat.head<2>();
   out_.rho_o = rho_o;
   out_.bounds = rho_hat_;
+  return out_;
+}
+
+const ObserverOutput& PtObserver::step_over_gap(const ObserverInput& in, double dt_s, std::uint64_t n) {
+  if (n <= 1) return step(in, dt_s);
+  const std::uint64_t m = std::min(n, kMaxGapSteps);
+  const double h = dt_s * static_cast<double>(n) / static_cast<double>(m);
+  ObserverInput sub = in;
+  for (std::uint64_t i = 1; i <= m; ++i) {
+    sub.t_s = in.t_s - static_cast<double>(m - i) * h;
+    step(sub, h);
+  }
   return out_;
 }
 

@@ -28,6 +28,7 @@
 #include "core/timebase/time_base.hpp"
 
 #include <array>
+#include <cstdint>
 
 namespace ptsurg::core::observer {
 
@@ -67,6 +68,14 @@ class PtObserver {
   void restart_timebase(double t0_s) { tbg_.restart(t0_s); }
 
   const ObserverOutput& step(const ObserverInput& in, double dt_s);
+  /// Steps over a gap of n periods of dt_s whose measurements were missed (a
+  /// realtime loop that fell behind): y and u_s of `in` held, n steps of dt_s,
+  /// each at its own time in.t_s − (n − i)·dt_s, so the stiff mode is integrated
+  /// at the step size it is stable at (one step over n·dt_s is not: it jumps).
+  /// Gaps longer than kMaxGapSteps periods take kMaxGapSteps equal steps.
+  /// n ≤ 1 is step(in, dt_s).
+  const ObserverOutput& step_over_gap(const ObserverInput& in, double dt_s, std::uint64_t n);
+  static constexpr std::uint64_t kMaxGapSteps = 1000;
   const ObserverOutput& output() const { return out_; }
 
   /// Ā_L = H⁻¹(Ā − L S̄) for the configured gains.
