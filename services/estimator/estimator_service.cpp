@@ -54,7 +54,8 @@ std::vector<std::string> EstimatorService::unmatched() const {
   return missing;
 }
 
-void EstimatorService::step(std::uint64_t k, const idl::JointMeasurement& m, const Vec2& u_s_prev, double dt) {
+void EstimatorService::step(std::uint64_t k, const idl::JointMeasurement& m, const Vec2& u_s_prev, double dt,
+                            std::uint64_t periods) {
   const double t = m.stamp().t_s();
   const Vec2 y = to_vec(m.y_rad());
   idl::StateEstimate e;
@@ -64,7 +65,11 @@ void EstimatorService::step(std::uint64_t k, const idl::JointMeasurement& m, con
   e.observer_active(use_observer_);
   if (use_observer_) {
     if (first_) observer_->reset(t, y, (Vec4() << y, Vec2::Zero()).finished());
-    const core::observer::ObserverOutput& o = observer_->step({t, y, u_s_prev}, first_ ? 0.0 : dt);
+    // A gap (realtime: measurements missed) is stepped period by period with the
+    // newest y and u held, never in one step over the gap (pt_observer.hpp).
+    const core::observer::ObserverOutput& o =
+        first_ ? observer_->step({t, y, u_s_prev}, 0.0) : observer_->step_over_gap({t, y, u_s_prev}, dt, periods);
+    if (!first_ && periods > 1) gap_periods_ += periods - 1;
     e.xi_hat(to_array<4>(o.xi_hat));
     e.fs_hat_rad(to_array<2>(o.fs_hat));
     e.fa_hat_nm(to_array<2>(o.fa_hat));
@@ -90,7 +95,7 @@ void EstimatorService::advance() {
   idl::JointMeasurement m;
   if (options().clock == ClockMode::kLockstep) {
     while (next_k_ < steps() && measurements_.try_take(next_k_, m)) {
-      step(next_k_, m, input(m), dt);
+      step(next_k_, m, input(m), dt, 1);
       ++next_k_;
       driver_.stepped();
     }
@@ -98,8 +103,7 @@ void EstimatorService::advance() {
   }
   std::uint64_t k = 0;  // realtime: the newest measurement
   if (!measurements_.try_take_newest(last_k_, m, k)) return;
-  const double step_dt = last_k_ ? static_cast<double>(k - *last_k_) * dt : 0.0;
-  step(k, m, input(m), step_dt);
+  step(k, m, input(m), dt, last_k_ ? k - *last_k_ : 1);
   last_k_ = k;
   next_k_ = k + 1;
   driver_.stepped();
@@ -118,8 +122,9 @@ void EstimatorService::run() {
 
 void EstimatorService::deactivate() {
   const TopicCounters* c = measurement_listener_ ? &measurement_listener_->counters() : nullptr;
-  log().info("{} estimates published; measurements {} taken, {} rejected, {} stale", steps_done_,
-             c ? c->samples.load() : 0, c ? c->rejected.load() : 0, c ? c->stale.load() : 0);
+  log().info("{} estimates published; measurements {} taken, {} rejected, {} stale; {} periods stepped over gaps",
+             steps_done_, c ? c->samples.load() : 0, c ? c->rejected.load() : 0, c ? c->stale.load() : 0,
+             gap_periods_);
 }
 
 int estimator_main(int argc, char** argv) {

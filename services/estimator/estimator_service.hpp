@@ -7,7 +7,9 @@
 // measurement the command it took for the step before (u_s of ActuatorCommand
 // k−1, 0 at k = 0), or, with observer.input = applied, the u_τ(t_{k−1}) its
 // actuator applied. Lockstep steps every measurement in order; realtime takes the
-// newest. The step runs in the measurement's listener (step_driver.hpp).
+// newest, and steps the observer over a gap of n periods n times with the newest
+// measurement held (PtObserver::step_over_gap). The step runs in the measurement's
+// listener (step_driver.hpp).
 // Controllers without an observer (smc, pid) get the measurement passed through
 // (observer_active = false).
 //
@@ -42,7 +44,9 @@ class EstimatorService : public Service {
   }
 
  private:
-  void step(std::uint64_t k, const idl::JointMeasurement& m, const core::Vec2& u_s_prev, double dt);
+  /// Step k, `periods` after the last one done (> 1: realtime, measurements missed).
+  void step(std::uint64_t k, const idl::JointMeasurement& m, const core::Vec2& u_s_prev, double dt,
+            std::uint64_t periods);
   /// Every step whose inputs are in (StepDriver, under its mutex).
   void advance();
 
@@ -62,6 +66,7 @@ class EstimatorService : public Service {
   std::optional<std::uint64_t> last_k_;      ///< realtime: the last step done (driver only)
   std::atomic<std::int64_t> last_measurement_k_{-1};
   std::uint64_t steps_done_ = 0;
+  std::uint64_t gap_periods_ = 0;  ///< realtime: missed measurements stepped over (held input)
 };
 
 }  // namespace ptsurg::services
