@@ -31,8 +31,6 @@ void PlantService::configure() {
   timing_ = loop_timing(s, options().qos_margin_s);
   hold_law_ = std::make_unique<core::safety::HoldLaw>(s.robot, s.channels.u_max_nm);
   command_deadline_s_ = timing_[2].deadline_s;
-  log().info("self-HOLD after {:.1f} ms without a valid command (the ActuatorCommand deadline){}",
-             command_deadline_s_ * 1e3, options().clock == ClockMode::kLockstep ? " under realtime; lockstep: after --step-timeout-s" : "");
 }
 
 Verdict PlantService::check_command_sample(const idl::ActuatorCommand& c, const dds::SampleInfo& info) {
@@ -459,6 +457,18 @@ void PlantService::run() {
   wait_for_required_services();
   if (stop_requested()) return;
   set_state(idl::SERVICE_STATE_RUNNING);
+  // The command deadline is watched from step 0 on, once the participant exists,
+  // its endpoints have matched and the required services are READY: said here,
+  // when it starts, not at configure (issue 10: it was logged before the
+  // participant existed).
+  if (options().clock == ClockMode::kRealtime)
+    log().info("command deadline watch from step 0: self-HOLD after {:.1f} ms without a valid command (the "
+               "ActuatorCommand deadline)",
+               command_deadline_s_ * 1e3);
+  else
+    log().info("command deadline watch from step 0: self-HOLD after --step-timeout-s {:g} s without a command "
+               "(lockstep; under realtime the ActuatorCommand deadline, {:.1f} ms)",
+               options().step_timeout_s, command_deadline_s_ * 1e3);
   if (options().clock == ClockMode::kLockstep)
     run_lockstep();
   else

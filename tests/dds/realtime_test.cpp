@@ -93,6 +93,20 @@ TEST_CASE("a realtime run at 1 kHz tracks like the simulator", "[dds][launch][re
   CHECK(r.supervisor_report.find("\"timing_qos_applied\": true") != std::string::npos);
   // Each service computed its deadlines from the scenario and applied them.
   check_applied_timing(logs.path, loop_timing(scenario, o.qos_margin_s));
+  // The plant's command-deadline watch is announced when it starts, at step 0 (after
+  // its participant exists, its endpoints matched and its peers are READY), not
+  // before (issue 10: "self-HOLD after 8.0 ms" logged before the participant existed).
+  {
+    const std::string plant = tail_of(logs.path / "plant.log", 10000);
+    const auto configured = plant.find("state configured"), ready = plant.find("state ready"),
+               running = plant.find("state running"), watch = plant.find("self-HOLD after");
+    INFO("plant log:\n" << plant.substr(0, 3000));
+    REQUIRE(watch != std::string::npos);
+    REQUIRE(running != std::string::npos);
+    CHECK(configured < ready);
+    CHECK(ready < running);
+    CHECK(running < watch);
+  }
   // The supervisor saw every loop sample through the taps, whose writers offer the
   // deadline its readers request (an incompatible offer would leave it blind).
   for (const char* topic : {topics::kJointMeasurement, topics::kStateEstimate, topics::kActuatorCommand,
