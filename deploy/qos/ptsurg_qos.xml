@@ -56,6 +56,11 @@
         <!-- the Fast DDS default: loop samples are a few hundred bytes, and CI containers
              often have a 64 MB /dev/shm shared by parallel tests -->
         <segment_size>524288</segment_size>
+        <!-- how long opening a port waits for its listener to answer before taking it
+             for a dead one's (default 1000 ms): a service restarted after a kill
+             reuses the killed participant's port, and every participant that sends to
+             it re-checks it; 250 ms is ample for a live listener on this host -->
+        <healthy_check_timeout_ms>250</healthy_check_timeout_ms>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>ptsurg_udp_transport</transport_id>

@@ -40,7 +40,10 @@ TEST_CASE("participant profiles choose their transports", "[qos][xml]") {
   const auto shm = participant_qos("ptsurg_shm");
   CHECK_FALSE(shm.transport().use_builtin_transports);
   REQUIRE(shm.transport().user_transports.size() == 1);
-  CHECK(std::dynamic_pointer_cast<SharedMemTransportDescriptor>(shm.transport().user_transports[0]) != nullptr);
+  const auto shm_t = std::dynamic_pointer_cast<SharedMemTransportDescriptor>(shm.transport().user_transports[0]);
+  REQUIRE(shm_t != nullptr);
+  // A killed peer's port is recognised as dead within 250 ms, not the default 1 s.
+  CHECK(shm_t->healthy_check_timeout_ms() == 250);
 
   const auto udp = participant_qos("ptsurg_udp");
   CHECK_FALSE(udp.transport().use_builtin_transports);
