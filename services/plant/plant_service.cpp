@@ -415,6 +415,7 @@ void PlantService::run_lockstep() {
 void PlantService::run_realtime() {
   const double dt = scenario().sim.dt_s;
   latencies_ns_.reserve(steps());
+  missed_steps_.reserve(std::min<std::uint64_t>(steps(), 100'000));
   const auto period_ns = static_cast<std::int64_t>(std::llround(dt * 1e9));
   const std::int64_t window_ns = period_ns * 9 / 10;
   const std::int64_t t0_ns = monotonic_ns() + 10'000'000;  // 10 ms lead
@@ -444,6 +445,7 @@ void PlantService::run_realtime() {
       r.latency_ns = cmd.received_ns - sent_ns;
       if (latencies_ns_.size() < latencies_ns_.capacity()) latencies_ns_.push_back(r.latency_ns);
     }
+    if (!got && missed_steps_.size() < missed_steps_.capacity()) missed_steps_.push_back(k);
     if (!got && !holding() && monotonic_ns() - last_valid_command_ns_ > deadline_ns)
       enter_hold(k, idl::PLANT_MODE_HOLD_COMMAND_DEADLINE,
                  fmt::format("no valid command for {:.1f} ms (deadline {:.1f} ms)",
@@ -487,6 +489,21 @@ void PlantService::deactivate() {
              steps_done_, steps(), command_listener_ ? command_listener_->counters().samples.load() : 0,
              commands_rejected_.load(), commands_late_.load(), commands_held_, periods_missed_, faults_applied_,
              faults_refused_, holds_entered_, holding() ? " (ended in HOLD)" : "");
+  if (!missed_steps_.empty()) {
+    // Where the misses were, as ranges of steps: a periodic stall shows as ranges
+    // spaced evenly (bench/udp_stall.sh counts them per second).
+    std::string ranges;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < missed_steps_.size() && n < 200; ++n) {
+      std::size_t j = i;
+      while (j + 1 < missed_steps_.size() && missed_steps_[j + 1] == missed_steps_[j] + 1) ++j;
+      ranges += fmt::format("{}{}", ranges.empty() ? "" : " ",
+                            i == j ? fmt::format("{}", missed_steps_[i])
+                                   : fmt::format("{}-{}", missed_steps_[i], missed_steps_[j]));
+      i = j + 1;
+    }
+    log().info("commands missed at steps ({} steps, first {} ranges): {}", missed_steps_.size(), n, ranges);
+  }
   if (!latencies_ns_.empty()) {
     // The loop's own view of its latency, for a plant run without the launcher.
     auto at = [this](double q) {

@@ -143,6 +143,7 @@ class PlantService : public Service {
   std::uint64_t commands_held_ = 0;
   std::uint64_t periods_missed_ = 0;
   std::vector<std::int64_t> latencies_ns_;  ///< realtime: per command received in its window
+  std::vector<std::uint64_t> missed_steps_;  ///< realtime: steps without their command in the window
   std::uint64_t steps_done_ = 0;
 };
 
