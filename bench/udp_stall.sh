@@ -41,7 +41,7 @@ done
 [[ "$duration" =~ ^[0-9]+$ && "$duration" -ge 2 ]] || { echo "udp_stall.sh: --duration must be an integer >= 2 (got '$duration')" >&2; exit 2; }
 [[ -f "$qos" ]] || { echo "udp_stall.sh: --qos-file '$qos': no such file" >&2; exit 2; }
 for s in plant estimator controller supervisor; do
-  [[ -x "$build/services/$s/ptsurg-$s" ]] || { echo "udp_stall.sh: $build/services/$s/ptsurg-$s not built" >&2; exit 2; }
+  [[ -x "$build/services/bin/ptsurg-$s" ]] || { echo "udp_stall.sh: $build/services/bin/ptsurg-$s not built" >&2; exit 2; }
 done
 [[ "$(id -u)" == 0 ]] || { echo "udp_stall.sh: needs root (network namespaces)" >&2; exit 2; }
 
@@ -90,7 +90,7 @@ for h in supervisor estimator controller plant; do
   [[ "$h" == plant ]] && args+=(--require estimator,controller,supervisor)
   [[ "$h" == supervisor ]] && args+=(--journal "$work/alarms.sqlite")
   ip netns exec "ns_$h" unshare --uts bash -c 'hostname "$1" && mount -t tmpfs tmpfs /dev/shm && shift && exec "$@"' \
-    run "$h" "$build/services/$h/ptsurg-$h" "${args[@]}" >"$work/$h.log" 2>&1 &
+    run "$h" "$build/services/bin/ptsurg-$h" "${args[@]}" >"$work/$h.log" 2>&1 &
   pids+=($!)
 done
 

@@ -70,6 +70,13 @@ std::size_t DeadlineMonitor::pending() const {
   return n;
 }
 
+void DeadlineMonitor::drop_pending(Channel ch) {
+  for (Check& c : checks_)
+    if (c.used) c.done[ch] = true;
+  for (Check& c : checks_)
+    if (c.used && c.done[kObserver] && c.done[kTracking]) c.used = false;
+}
+
 const DeadlineMonitor::Result& DeadlineMonitor::step(double t_s, double e_y_norm_rad,
                                                      double tracking_norm_rad) {
   const std::array<double, kChannels> err{e_y_norm_rad, tracking_norm_rad};

@@ -67,6 +67,9 @@ class DeadlineMonitor {
   const Result& step(double t_s, double e_y_norm_rad, double tracking_norm_rad);
 
   std::size_t pending() const;
+  /// Drops the outstanding checks of one channel (e.g. tracking while the plant is
+  /// held: the promise is not being attempted, so it is neither kept nor broken).
+  void drop_pending(Channel ch);
   std::size_t dropped() const { return dropped_; }
   bool active(Channel c) const { return channels_[c].active(); }
   void reset();

@@ -107,7 +107,8 @@ std::span<const AlarmTransition> Supervisor::step(const SupervisorInput& in, dou
 
   // ---- events of the prescribed-time design ----
   if (in.timebase_restart) deadline_.on_event(PtEvent::kTimebaseRestart, t_s);
-  if (in.reference_step) deadline_.on_event(PtEvent::kReferenceStep, t_s);
+  if (in.reference_step && !in.plant_held) deadline_.on_event(PtEvent::kReferenceStep, t_s);
+  if (in.plant_held) deadline_.drop_pending(DeadlineMonitor::kTracking);
 
   // ---- sensor and actuator faults (isolated per joint) ----
   if (estimate) {
@@ -142,8 +143,10 @@ std::span<const AlarmTransition> Supervisor::step(const SupervisorInput& in, dou
     // ---- prescribed-time deadlines ----
     if (fault_onset) deadline_.on_event(PtEvent::kFaultOnset, t_s);
     const double e_y = in.e_y.norm();
-    const double z = reference ? (in.xi_hat.head<2>() - in.r_rad).norm()
-                               : std::numeric_limits<double>::quiet_NaN();
+    // Held: no tracking is attempted, so the tracking error is not judged (NaN
+    // neither fails a check nor clears the channel).
+    const double z = reference && !in.plant_held ? (in.xi_hat.head<2>() - in.r_rad).norm()
+                                                 : std::numeric_limits<double>::quiet_NaN();
     const auto& d = deadline_.step(t_s, e_y, z);
     for (std::size_t ch = 0; ch < DeadlineMonitor::kChannels; ++ch) {
       const auto& r = d[ch];
@@ -165,7 +168,10 @@ std::span<const AlarmTransition> Supervisor::step(const SupervisorInput& in, dou
 
   // ---- persistent saturation ----
   if (command) {
-    const auto& sat = saturation_.step(t_s, in.saturated);
+    // Held: the plant applies its hold law, not this command, so the command's
+    // saturation is not the actuator's (it reads as not saturated).
+    const std::array<bool, kJoints> saturated = in.plant_held ? std::array<bool, kJoints>{} : in.saturated;
+    const auto& sat = saturation_.step(t_s, saturated);
     for (int j = 0; j < kJoints; ++j) {
       const auto u = static_cast<std::size_t>(j);
       if (sat[u].raised)

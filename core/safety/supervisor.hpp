@@ -25,6 +25,12 @@
 //   journal_failure        × "journal"
 // docs/safety.md lists each with its priority, trigger, latching and action.
 //
+// While the plant is held (SupervisorInput::plant_held) the consequences of the hold
+// raise nothing: persistent saturation (the held plant ignores the command) and the
+// tracking-error deadline (reference steps while held are not tracked, checks that
+// fall due are not judged). Causes and independent faults still raise: delay bound,
+// service lost, sensor and actuator faults, the observer residual, invalid data.
+//
 // step() does not allocate (checked by tests/unit/safety_test_supervisor.cpp).
 
 #include "core/safety/alarm_model.hpp"
@@ -66,6 +72,12 @@ struct SupervisorInput {
 
   bool reference_step = false;    ///< r jumped at this step
   bool timebase_restart = false;  ///< a time-base generator was restarted at this step
+
+  /// The plant is in a safe hold (JointMeasurement mode != RUN): it applies its hold
+  /// law and ignores the controller. Consequences of the hold are not new alarms
+  /// (docs/safety.md "Alarms while held"): the controller's saturation is not the
+  /// actuator's, and tracking is not attempted (no tracking-error deadline).
+  bool plant_held = false;
 
   std::span<const double> heartbeat_s;     ///< per SupervisorSetup::services, NaN = never
   std::span<const TopicHealth> topics;     ///< per SupervisorSetup::topics

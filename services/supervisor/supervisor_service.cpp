@@ -406,6 +406,9 @@ void SupervisorService::step_supervisor(cs::SupervisorInput& in, const idl::Grou
        cmd.rejected + command_track_->rejected.load()},
       {nan, est.deadline_missed, est.rejected + estimate_track_->rejected.load()}};
   in.topics = health;
+  // The plant's newest reported mode (its measurement tap; at most one tap batch
+  // behind the step processed): while held, the hold's consequences raise nothing.
+  in.plant_held = plant_mode_.load() != idl::PLANT_MODE_RUN;
   const std::vector<double> beats = heartbeat_times(t_s_, now_ns);
   in.heartbeat_s = beats;
   publish(safety_->step(in, t_s_));

@@ -341,3 +341,63 @@ TEST_CASE("supervisor: bad config or setup is refused with the dotted key", "[sa
   bad.services = {"plant", "plant"};
   CHECK_THROWS_AS(Supervisor(SafetyConfig{}, bad), std::invalid_argument);
 }
+
+TEST_CASE("supervisor: while the plant is held its consequences raise nothing, causes still do", "[safety]") {
+  // The same run twice: the controller's command saturated from 1 s, a reference
+  // step at 1.2 s that θ̂ never follows, a delay-bound violation at 1.5 s and a
+  // sensor jump at 2 s. Held from 0.9 s, the saturation and the tracking deadline
+  // are consequences of the hold (the held plant ignores the command and does not
+  // track); the delay bound and the sensor fault are causes and still raise.
+  auto run = [](bool held) {
+    Supervisor s(SafetyConfig{}, setup());
+    Recorder rec;
+    for (int k = 0; k < 3000; ++k) {
+      const double t = k * kDt;
+      SupervisorInput in = healthy();
+      in.plant_held = held && t >= 0.9;
+      in.saturated = {t >= 1.0, t >= 1.0};
+      in.reference_step = k == 1200;
+      if (t >= 1.2) in.r_rad = Vec2(0.9, 0.9);
+      TopicHealth topics[2];
+      topics[0].age_s = k == 1500 ? 0.4 : 0.001;
+      topics[1].age_s = 0.001;
+      in.topics = topics;
+      if (t >= 2.0) in.fs_hat(0) = 0.3;  // ξ̂_fs of joint 1 jumps
+      rec.add(s.step(in, t));
+    }
+    return rec;
+  };
+  const Recorder free = run(false), held = run(true);
+  // Not held: every one of them raises (the run is a valid probe).
+  REQUIRE(free.first(ConditionCode::kSaturationPersistent, "theta_1") != nullptr);
+  REQUIRE(free.first(ConditionCode::kPtDeadlineMissed, "tracking_error") != nullptr);
+  REQUIRE(free.first(ConditionCode::kDelayBoundExceeded, "JointMeasurement") != nullptr);
+  REQUIRE(free.first(ConditionCode::kSensorFault, "theta_1") != nullptr);
+  // Held: the consequences are not alarms, the causes are.
+  CHECK(held.count(ConditionCode::kSaturationPersistent) == 0);
+  CHECK(held.first(ConditionCode::kPtDeadlineMissed, "tracking_error") == nullptr);
+  CHECK(held.first(ConditionCode::kDelayBoundExceeded, "JointMeasurement") != nullptr);
+  CHECK(held.first(ConditionCode::kSensorFault, "theta_1") != nullptr);
+}
+
+TEST_CASE("supervisor: a tracking check pending when the hold begins is dropped, not judged after RESUME",
+          "[safety]") {
+  // A reference step at 0.5 s (T_p,c = 0.2 s), held from 0.6 s to 1.0 s, θ̂ never at r:
+  // without the hold the check at 0.7 s fails; with it the check is dropped, and the
+  // first samples after the RESUME do not judge it late.
+  auto tracking_alarm = [](bool hold) {
+    Supervisor s(SafetyConfig{}, setup());
+    Recorder rec;
+    for (int k = 0; k < 1500; ++k) {
+      const double t = k * kDt;
+      SupervisorInput in = healthy();
+      in.reference_step = k == 500;
+      if (t >= 0.5) in.r_rad(1) = 0.8;
+      in.plant_held = hold && t >= 0.6 && t < 1.0;
+      rec.add(s.step(in, t));
+    }
+    return rec.first(ConditionCode::kPtDeadlineMissed, "tracking_error") != nullptr;
+  };
+  CHECK(tracking_alarm(false));
+  CHECK_FALSE(tracking_alarm(true));
+}
