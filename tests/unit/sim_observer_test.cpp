@@ -145,38 +145,35 @@ TEST_CASE("condition (54) is checked numerically and failing gains are refused")
 
 TEST_CASE("a gap of missed measurements is stepped period by period, not jumped over") {
   // A realtime estimator that missed n − 1 measurements steps the observer once
-  // over the gap. The plant rests at θ0 under its static load (y and u constant),
-  // the observer has converged; over the gap one RK4 step of n·dt excites the stiff
-  // mode, step_over_gap stays on the estimate.
+  // over the gap. The plant rested at θ0 under its static load, the observer has
+  // converged; during the gap the robot moved by 0.01 rad (the next measurement).
+  // Stepped period by period (y and u held) the estimate moves toward the new
+  // measurement without overshoot; one RK4 step of n·dt excites the stiff mode and
+  // throws the estimate beyond it (the jump of issue 10's realtime runs).
   sim::Scenario s = scenario("step.yaml");
   s.uncertainty = sim::Uncertainty{};
   const double dt = s.sim.dt_s;
   const model::RobotModel model(s.plant_params());
   const Vec2 th0(M_PI / 8, M_PI / 8);
   const Vec2 u = model.potential_force(th0);
-  observer::PtObserver a(s.observer, s.robot), b(s.observer, s.robot);
+  observer::PtObserver a(s.observer, s.robot);
   a.reset(0.0, th0, (Vec4() << th0, Vec2::Zero()).finished());
-  b.reset(0.0, th0, (Vec4() << th0, Vec2::Zero()).finished());
   const long settle = std::lround((s.observer.timebase.tp_s + 0.5) / dt);
-  for (long k = 1; k <= settle; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    a.step({t, th0, u}, dt);
-    b.step({t, th0, u}, dt);
-  }
-  REQUIRE((a.output().xi_hat.head<2>() - th0).norm() < 1e-3);
-  for (const std::uint64_t n : {2u, 20u, 50u}) {
+  for (long k = 1; k <= settle; ++k) a.step({static_cast<double>(k) * dt, th0, u}, dt);
+  REQUIRE((a.output().xi_hat.head<2>() - th0).norm() < 1e-6);
+  const Vec2 moved = th0 + Vec2(0.01, -0.01);
+  for (const std::uint64_t n : {50u, 100u}) {
     const double t = static_cast<double>(settle) * dt + static_cast<double>(n) * dt;
-    observer::PtObserver jumped = a;
-    const auto& gap = a.step_over_gap({t, th0, u}, dt, n);
-    const auto& one = jumped.step({t, th0, u}, static_cast<double>(n) * dt);
-    // b: every period stepped (the measurements were not missed: same y, u).
-    for (std::uint64_t i = n; i >= 1; --i) b.step({t - static_cast<double>(i - 1) * dt, th0, u}, dt);
-    INFO("gap of " << n << " periods: error " << (gap.xi_hat.head<2>() - th0).norm() << " rad stepped, "
-                   << (one.xi_hat.head<2>() - th0).norm() << " rad in one step");
-    CHECK((gap.xi_hat.head<2>() - th0).norm() < 1e-3);
-    CHECK((gap.xi_hat - b.output().xi_hat).norm() < 1e-9);
-    if (n >= 20) CHECK((one.xi_hat - gap.xi_hat).norm() > 100 * (gap.xi_hat - b.output().xi_hat).norm() + 1e-3);
-    // keep a and b in step for the next gap
-    a = b;
+    observer::PtObserver gap = a, one = a, each = a;
+    const Vec2 th_gap = gap.step_over_gap({t, moved, u}, dt, n).xi_hat.head<2>();
+    const Vec2 th_one = one.step({t, moved, u}, static_cast<double>(n) * dt).xi_hat.head<2>();
+    // every period stepped with the same held input, at its own time
+    for (std::uint64_t i = n; i >= 1; --i) each.step({t - static_cast<double>(i - 1) * dt, moved, u}, dt);
+    const double d0 = (moved - th0).norm();
+    INFO("gap of " << n << " periods: |θ̂ − y| " << (th_gap - moved).norm() << " rad stepped, "
+                   << (th_one - moved).norm() << " rad in one step (the robot moved " << d0 << " rad)");
+    CHECK((th_gap - each.output().xi_hat.head<2>()).norm() < 1e-12);
+    CHECK((th_gap - moved).norm() < d0);      // toward the measurement, no overshoot
+    CHECK((th_one - moved).norm() > 2 * d0);  // one step over the gap overshoots
   }
 }
