@@ -24,7 +24,10 @@ TEST_CASE("a killed controller: 'controller lost' at high priority and the plant
   while (console.last_k() < 1000 && std::chrono::steady_clock::now() < until)
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   REQUIRE(console.last_k() >= 1000);
-  REQUIRE(console.hold_ns() == 0);
+  {
+    INFO("held before the kill; plant: " << svc.log_tail("plant") << "\nsupervisor: " << svc.log_tail("supervisor"));
+    REQUIRE(console.hold_ns() == 0);
+  }
   const std::int64_t kill_ns = monotonic_ns();
   REQUIRE(::kill(svc["controller"].pid(), SIGKILL) == 0);
 
@@ -102,6 +105,16 @@ TEST_CASE("a killed controller: 'controller lost' at high priority and the plant
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   INFO("new controller: " << svc.log_tail("controller"));
+  if (!all_clear) {
+    std::string open;
+    for (const auto& [id, a] : latest())
+      if (hold_kind(a) && a.state() != idl::ALARM_STATE_CLEARED)
+        open += fmt::format("{:08x} {} on {} state {}; ", id, a.code_name().to_string(), a.channel().to_string(),
+                            static_cast<int>(a.state()));
+    UNSCOPED_INFO("hold alarms not cleared: " << open);
+    UNSCOPED_INFO("supervisor now: " << svc.log_tail("supervisor"));
+    UNSCOPED_INFO("plant now: " << svc.log_tail("plant"));
+  }
   REQUIRE(all_clear);
   console.request(idl::OPERATOR_REQUEST_RESUME, 0);
   const auto resumed = answer(2);
