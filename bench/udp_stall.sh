@@ -126,7 +126,7 @@ for k in steps:
         bursts.append([k, 1])
 lat = re.search(r"loop latency .*", log)
 print(f"UDP over 4 namespaces, realtime 1 kHz, {duration} s: {len(steps)} commands missed in {len(bursts)} bursts"
-      + (f" (only the first {m.group(2)} ranges listed by the plant)" if m and int(m.group(2)) >= 200 else ""))
+      + (f" (only the first {m.group(2)} ranges listed by the plant)" if m and int(m.group(2)) >= 5000 else ""))
 print("per second:        " + " ".join(f"{n:3d}" for n in per_s))
 print("phase (100 ms bins):" + " ".join(f"{n:3d}" for n in phase))
 print("bursts (step+len): " + " ".join(f"{a}+{n}" for a, n in bursts[:40]))

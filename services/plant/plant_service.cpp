@@ -492,9 +492,10 @@ void PlantService::deactivate() {
   if (!missed_steps_.empty()) {
     // Where the misses were, as ranges of steps: a periodic stall shows as ranges
     // spaced evenly (bench/udp_stall.sh counts them per second).
+    constexpr std::size_t kMaxRanges = 5000;  // one line of at most ~60 kB
     std::string ranges;
     std::size_t n = 0;
-    for (std::size_t i = 0; i < missed_steps_.size() && n < 200; ++n) {
+    for (std::size_t i = 0; i < missed_steps_.size() && n < kMaxRanges; ++n) {
       std::size_t j = i;
       while (j + 1 < missed_steps_.size() && missed_steps_[j + 1] == missed_steps_[j] + 1) ++j;
       ranges += fmt::format("{}{}", ranges.empty() ? "" : " ",
