@@ -45,8 +45,6 @@ void PlantService::configure() {
   guard.u_max_nm = s.channels.u_max_nm;
   guard.command_deadline_s = command_deadline_s_;
   guard_ = std::make_unique<core::loop::PlantGuard>(guard);
-  log().info("self-HOLD after {:.1f} ms without a valid command (the ActuatorCommand deadline){}",
-             command_deadline_s_ * 1e3, options().clock == ClockMode::kLockstep ? " under realtime; lockstep: after --step-timeout-s" : "");
 }
 
 Verdict PlantService::check_command_sample(const idl::ActuatorCommand& c, const dds::SampleInfo& info) {
@@ -415,6 +413,7 @@ void PlantService::run_lockstep() {
 void PlantService::run_realtime() {
   const double dt = scenario().sim.dt_s;
   latencies_ns_.reserve(steps());
+  missed_steps_.reserve(std::min<std::uint64_t>(steps(), 100'000));
   const auto period_ns = static_cast<std::int64_t>(std::llround(dt * 1e9));
   const std::int64_t window_ns = period_ns * 9 / 10;
   const std::int64_t t0_ns = monotonic_ns() + 10'000'000;  // 10 ms lead
@@ -443,6 +442,7 @@ void PlantService::run_realtime() {
       r.latency_ns = cmd.received_ns - sent_ns;
       if (latencies_ns_.size() < latencies_ns_.capacity()) latencies_ns_.push_back(r.latency_ns);
     }
+    if (!got && missed_steps_.size() < missed_steps_.capacity()) missed_steps_.push_back(k);
     const double now_s = seconds(monotonic_ns());
     if (!got && guard_->deadline_expired(now_s))
       enter_hold(k, idl::PLANT_MODE_HOLD_COMMAND_DEADLINE,
@@ -456,6 +456,18 @@ void PlantService::run() {
   wait_for_required_services();
   if (stop_requested()) return;
   set_state(idl::SERVICE_STATE_RUNNING);
+  // The command deadline is watched from step 0 on, once the participant exists,
+  // its endpoints have matched and the required services are READY: said here,
+  // when it starts, not at configure (issue 10: it was logged before the
+  // participant existed).
+  if (options().clock == ClockMode::kRealtime)
+    log().info("command deadline watch from step 0: self-HOLD after {:.1f} ms without a valid command (the "
+               "ActuatorCommand deadline)",
+               command_deadline_s_ * 1e3);
+  else
+    log().info("command deadline watch from step 0: self-HOLD after --step-timeout-s {:g} s without a command "
+               "(lockstep; under realtime the ActuatorCommand deadline, {:.1f} ms)",
+               options().step_timeout_s, command_deadline_s_ * 1e3);
   if (options().clock == ClockMode::kLockstep)
     run_lockstep();
   else
@@ -474,6 +486,22 @@ void PlantService::deactivate() {
              steps_done_, steps(), command_listener_ ? command_listener_->counters().samples.load() : 0,
              commands_rejected_.load(), commands_late_.load(), guard_ ? guard_->state().commands_held : 0, periods_missed_, faults_applied_,
              faults_refused_, guard_ ? guard_->state().holds_entered : 0, guard_ && holding() ? " (ended in HOLD)" : "");
+  if (!missed_steps_.empty()) {
+    // Where the misses were, as ranges of steps: a periodic stall shows as ranges
+    // spaced evenly (bench/udp_stall.sh counts them per second).
+    constexpr std::size_t kMaxRanges = 5000;  // one line of at most ~60 kB
+    std::string ranges;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < missed_steps_.size() && n < kMaxRanges; ++n) {
+      std::size_t j = i;
+      while (j + 1 < missed_steps_.size() && missed_steps_[j + 1] == missed_steps_[j] + 1) ++j;
+      ranges += fmt::format("{}{}", ranges.empty() ? "" : " ",
+                            i == j ? fmt::format("{}", missed_steps_[i])
+                                   : fmt::format("{}-{}", missed_steps_[i], missed_steps_[j]));
+      i = j + 1;
+    }
+    log().info("commands missed at steps ({} steps, first {} ranges): {}", missed_steps_.size(), n, ranges);
+  }
   if (!latencies_ns_.empty()) {
     // The loop's own view of its latency, for a plant run without the launcher.
     auto at = [this](double q) {
