@@ -37,3 +37,8 @@ endforeach()
 # anything. Four tests were silently skipped that way; this keeps it from recurring.
 add_test(NAME tests.no_semicolon_in_test_case_names
          COMMAND bash -c "! grep -rnE 'TEST_CASE\\(\"[^\"]*;' '${CMAKE_CURRENT_SOURCE_DIR}'")
+
+# The DDS-Security keystore (tests/security): libcrypto only, no DDS.
+add_executable(test_security_keystore security/keystore_test.cpp $<TARGET_OBJECTS:ptsurg_catch_main>)
+target_link_libraries(test_security_keystore PRIVATE ptsurg::security Catch2::Catch2 ptsurg_warnings)
+catch_discover_tests(test_security_keystore TEST_PREFIX "security: ")
