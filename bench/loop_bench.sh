@@ -16,6 +16,11 @@
 #   3. `ptsurg run step.yaml --clock lockstep`, --lockstep-runs times: steps per
 #      second (30 000 steps / the run's wall time, metrics.json "runtime")
 #
+# With --security, steps 1 and 3 are run twice, open and secured (DDS-Security with a
+# keystore made by `ptsurg security init` for the benchmark, docs/security.md), and
+# the table has both; without it the loop runs open (`--security off`), as the
+# figures in docs/performance.md before DDS-Security were measured.
+#
 # and prints the table: the loop against its raw floor (1.5 x the ping-pong round
 # trip: three hops against two), and lockstep against 5x real time. The targets
 # are reported, never enforced: the exit code is 0 whether they are met or not,
@@ -23,7 +28,7 @@
 #
 # Usage: bench/loop_bench.sh [--build DIR] [--profile ptsurg_shm|ptsurg_udp|ptsurg_test]
 #          [--domain N] [--scenario FILE] [--qos-file FILE] [--lockstep-runs N] [--rt-priority N]
-#          [--skip-realtime] [--skip-lockstep] [--keep DIR]
+#          [--skip-realtime] [--skip-lockstep] [--security] [--keep DIR]
 #   --qos-file FILE  Fast DDS XML profiles (default deploy/qos/ptsurg_qos.xml), e.g. an older
 #                    version to compare: git show REV:deploy/qos/ptsurg_qos.xml > /tmp/old.xml
 #   --rt-priority N  SCHED_FIFO for the realtime loop and the ping-pong (needs the privilege)
@@ -41,6 +46,7 @@ lockstep_runs=3
 rt_priority=0
 do_realtime=1
 do_lockstep=1
+do_security=0
 keep=""
 
 die() { echo "loop_bench.sh: error: $*" >&2; exit "${2:-2}"; }
@@ -57,6 +63,7 @@ while [ $# -gt 0 ]; do
     --rt-priority) need_value "$@"; rt_priority="$2"; shift 2 ;;
     --skip-realtime) do_realtime=0; shift ;;
     --skip-lockstep) do_lockstep=0; shift ;;
+    --security) do_security=1; shift ;;
     --keep) need_value "$@"; keep="$2"; shift 2 ;;
     -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown option '$1' (see --help)" ;;
@@ -79,10 +86,13 @@ cleanup() { if [ -n "$keep" ]; then mkdir -p "$keep" && cp -r "$work"/. "$keep"/
 trap cleanup EXIT
 
 load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
+if [ "$do_security" = 1 ]; then
+  "$ptsurg" security init "$work/keystore" > "$work/keystore.log" 2>&1 || { cat "$work/keystore.log" >&2; die "ptsurg security init failed" 1; }
+fi
 run_dds() {  # clock out-dir [extra ptsurg options]
   local clock="$1" out="$2"
   shift 2
-  "$ptsurg" run "$scenario" --clock "$clock" --profile "$profile" --qos-file "$qos" --domain "$domain" \
+  "$ptsurg" run "$scenario" --clock "$clock" --security off --profile "$profile" --qos-file "$qos" --domain "$domain" \
     --no-plots --out "$out" "$@" > "$out.log" 2>&1 || { cat "$out.log" >&2; die "ptsurg run --clock $clock failed" 1; }
 }
 pingpong_run() {  # name [extra options]
@@ -95,6 +105,10 @@ pingpong_run() {  # name [extra options]
 if [ "$do_realtime" = 1 ]; then
   echo "loop_bench: realtime loop (30 s) ..." >&2
   run_dds realtime "$work/realtime" --rt-priority "$rt_priority"
+  if [ "$do_security" = 1 ]; then
+    echo "loop_bench: realtime loop, secured (30 s) ..." >&2
+    run_dds realtime "$work/realtime_secured" --rt-priority "$rt_priority" --security "$work/keystore"
+  fi
   rate_hz="$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["dds"]["realtime"]["rate_hz"])' \
              "$work/realtime/metrics.json")"
   duration_s="$(python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); print(m["steps"]*m["dt_s"])' \
@@ -110,14 +124,18 @@ if [ "$do_lockstep" = 1 ]; then
   for i in $(seq 1 "$lockstep_runs"); do
     echo "loop_bench: lockstep run $i of $lockstep_runs ..." >&2
     run_dds lockstep "$work/lockstep$i"
+    if [ "$do_security" = 1 ]; then
+      echo "loop_bench: lockstep run $i of $lockstep_runs, secured ..." >&2
+      run_dds lockstep "$work/lockstep_secured$i" --security "$work/keystore"
+    fi
   done
 fi
 load_after="$(cut -d' ' -f1-3 /proc/loadavg)"
 
 python3 - "$work" "$do_realtime" "$do_lockstep" "$lockstep_runs" "$profile" "$load_before" "$load_after" \
-  "$rt_priority" "$qos" <<'EOF'
+  "$rt_priority" "$qos" "$do_security" <<'EOF'
 import json, os, statistics, sys
-work, do_rt, do_ls, runs, profile, load_before, load_after, prio, qos = sys.argv[1:]
+work, do_rt, do_ls, runs, profile, load_before, load_after, prio, qos, do_sec = sys.argv[1:]
 sched = f"SCHED_FIFO {prio}" if prio != "0" else "normal scheduling"
 print(f"ptsurg DDS loop benchmark: profile {profile} of {qos}, {sched}, {os.cpu_count()} CPUs, "
       f"load average {load_before} before, {load_after} after")
@@ -148,6 +166,15 @@ if do_rt == "1":
         t = d["round_trip_us"]
         row(f"{what}: p50 / p99 / max (us), missed",
             f"{t['p50']:.1f} / {t['p99']:.1f} / {t['max']:.1f}, {d['missed']}")
+    if do_sec == "1":
+        ms = json.load(open(os.path.join(work, "realtime_secured", "metrics.json")))
+        rts = ms["dds"]["realtime"]
+        ls = rts["loop_latency_us"]
+        row("SECURED loop latency p50 / p99 / max (us)", f"{ls['p50']:.1f} / {ls['p99']:.1f} / {ls['max']:.1f}")
+        row("SECURED loop: steps, missed periods, missed commands",
+            f"{rts['steps']}, {rts['missed_periods']}, {rts['missed_commands']}", "0 missed periods",
+            yes(rts["missed_periods"] == 0))
+        row("SECURED / open loop latency p50", f"{ls['p50'] / lat['p50']:.2f}")
     row("raw floor of the loop = 1.5 x round trip p50 (us)", f"{floor:.1f}")
     row("loop p50 / floor", f"{ratio:.2f}", "<= 1.30", yes(ratio <= 1.3))
 if do_ls == "1":
@@ -162,6 +189,15 @@ if do_ls == "1":
     row(f"lockstep steps/s (median of {runs}: " + ", ".join(f"{r:.0f}" for r in rates) + ")", f"{rate:.0f}")
     row("lockstep us per step (median)", f"{statistics.median(us):.1f}")
     row("lockstep real-time factor", f"{factor:.2f}x", ">= 5x", yes(factor >= 5.0))
+    if do_sec == "1":
+        srates = []
+        for i in range(1, int(runs) + 1):
+            m = json.load(open(os.path.join(work, f"lockstep_secured{i}", "metrics.json")))
+            srates.append(m["steps"] / m["runtime"]["wall_s"])
+        srate = statistics.median(srates)
+        row(f"SECURED lockstep steps/s (median of {runs}: " + ", ".join(f"{r:.0f}" for r in srates) + ")",
+            f"{srate:.0f}")
+        row("SECURED lockstep real-time factor", f"{srate * dt:.2f}x", ">= 5x", yes(srate * dt >= 5.0))
 w = max(len(r[0]) for r in rows)
 v = max(len(r[1]) for r in rows)
 t = max(len(r[2]) for r in rows)

@@ -10,6 +10,7 @@
 #include "core/common.hpp"
 #include "core/sim/simulator.hpp"
 #include "cli/alarm_history.hpp"
+#include "security/keystore.hpp"
 #ifdef PTSURG_WITH_DDS
 #include "services/launcher/run_command.hpp"
 #include "services/supervisor/alarms_console.hpp"
@@ -17,6 +18,7 @@
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cstdio>
 #include <string>
@@ -116,6 +118,21 @@ int main(int argc, char** argv) {
   ptsurg::services::console::add_console_options(*alarms, console_opts);
 #endif
 
+  // `ptsurg security init DIR | check DIR` (security/keystore.hpp, docs/security.md).
+  CLI::App* security = app.add_subcommand(
+      "security",
+      "DDS-Security keystore: init DIR makes the CAs, one identity per service and tool, the signed "
+      "governance and least-privilege permissions; check DIR validates every file.");
+  security->require_subcommand(1);
+  std::string keystore_dir;
+  ptsurg::security::InitOptions init_opts;
+  CLI::App* security_init = security->add_subcommand("init", "Create a keystore in DIR (must not exist or be empty)");
+  security_init->add_option("dir", keystore_dir, "Keystore directory")->required()->type_name("DIR");
+  security_init->add_option("--days", init_opts.validity_days, "Validity of the certificates and permissions")
+      ->check(CLI::Range(1, 36500));
+  CLI::App* security_check = security->add_subcommand("check", "Validate every identity of the keystore DIR");
+  security_check->add_option("dir", keystore_dir, "Keystore directory")->required()->type_name("DIR");
+
   // CLI11 reports an unknown subcommand as "A subcommand is required": name it.
   if (argc > 1 && argv[1][0] != '-') {
     std::string names;
@@ -138,6 +155,19 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (security_init->parsed()) {
+      ptsurg::security::init_keystore(keystore_dir, init_opts);
+      std::printf("ptsurg: keystore %s: %zu identities (%s), valid %d days; private keys mode 0600\n",
+                  keystore_dir.c_str(), ptsurg::security::identity_names().size(),
+                  fmt::format("{}", fmt::join(ptsurg::security::identity_names(), ", ")).c_str(),
+                  init_opts.validity_days);
+      return 0;
+    }
+    if (security_check->parsed()) {
+      for (const auto& line : ptsurg::security::check_keystore(keystore_dir)) std::printf("%s\n", line.c_str());
+      std::printf("ptsurg: keystore %s: ok\n", keystore_dir.c_str());
+      return 0;
+    }
     if (sim->parsed()) {
       if (!controller.empty() || sim->count("--controller") > 0) sim_opts.controller = controller;
       return ptsurg::cli::run_sim(sim_opts);
@@ -162,6 +192,8 @@ int main(int argc, char** argv) {
     }
     return ptsurg::cli::run_compare(compare_opts);
   } catch (const ptsurg::cli::UsageError& e) {
+    return fail(kExitBadInput, e.what());
+  } catch (const ptsurg::security::SecurityError& e) {
     return fail(kExitBadInput, e.what());
   } catch (const ptsurg::config::ScenarioError& e) {
     return fail(kExitBadInput, e.what());

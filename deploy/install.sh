@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libspdlog-dev libfmt-dev catch2 libyaml-cpp-dev libcli11-dev
   libbenchmark-dev gnuplot-nox libsqlite3-dev
   libfastrtps-dev fastddsgen
+  libssl-dev openssl
 )
 
 missing=()

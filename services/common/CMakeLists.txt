@@ -10,7 +10,7 @@ add_library(ptsurg_services_common STATIC
 add_library(ptsurg::services_common ALIAS ptsurg_services_common)
 target_include_directories(ptsurg_services_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ptsurg_services_common
-  PUBLIC ptsurg::timing_qos ptsurg::idl ptsurg::core ptsurg::config spdlog::spdlog CLI11::CLI11 fmt::fmt
+  PUBLIC ptsurg::security ptsurg::timing_qos ptsurg::idl ptsurg::core ptsurg::config spdlog::spdlog CLI11::CLI11 fmt::fmt
   PRIVATE ptsurg_warnings)
 target_compile_definitions(ptsurg_services_common
   PRIVATE PTSURG_DEFAULT_QOS_FILE="${PROJECT_SOURCE_DIR}/deploy/qos/ptsurg_qos.xml")

@@ -102,6 +102,10 @@ Participant::Participant(const std::string& name, const TransportOptions& o,
     throw DdsError(fmt::format("{}: no participant profile '{}' (ptsurg_shm, ptsurg_udp, ptsurg_test)", file,
                                o.profile));
   qos.name(name);
+  if (o.security) {
+    identity_ = o.security->identity;
+    for (const auto& [key, value] : o.security->properties()) qos.properties().properties().emplace_back(key, value);
+  }
   for (const auto& peer : o.peers) {
     eprosima::fastrtps::rtps::Locator_t loc;
     loc.kind = LOCATOR_KIND_UDPv4;
@@ -111,6 +115,11 @@ Participant::Participant(const std::string& name, const TransportOptions& o,
     qos.wire_protocol().builtin.initialPeersList.push_back(loc);
   }
   participant_ = factory->create_participant(static_cast<dds::DomainId_t>(o.domain_id), qos);
+  if (participant_ == nullptr && o.security)
+    throw DdsError(fmt::format("could not create the secured DomainParticipant '{}' (identity '{}', keystore files "
+                               "{}, {}, {}): the security plugins refused them (see the Fast DDS error above)",
+                               name, identity_, o.security->certificate.string(), o.security->permissions.string(),
+                               o.security->governance.string()));
   if (participant_ == nullptr)
     throw DdsError(fmt::format("could not create DomainParticipant '{}' on domain {} with profile '{}'", name,
                                o.domain_id, o.profile));
@@ -118,8 +127,10 @@ Participant::Participant(const std::string& name, const TransportOptions& o,
   if (publisher_ == nullptr) throw DdsError(fmt::format("{}: could not create the Publisher", name));
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (subscriber_ == nullptr) throw DdsError(fmt::format("{}: could not create the Subscriber", name));
-  log_->info("participant '{}' on domain {} (profile '{}' of {}{})", name, o.domain_id, o.profile, file,
-             o.peers.empty() ? "" : fmt::format(", {} extra peer(s)", o.peers.size()));
+  log_->info("participant '{}' on domain {} (profile '{}' of {}{}), {}", name, o.domain_id, o.profile, file,
+             o.peers.empty() ? "" : fmt::format(", {} extra peer(s)", o.peers.size()),
+             o.security ? fmt::format("secured as identity '{}' ({})", identity_, security::subject_of(identity_))
+                        : std::string("open (no DDS-Security)"));
 }
 
 Participant::~Participant() {
@@ -155,7 +166,12 @@ dds::DataWriter* Participant::make_writer(dds::Topic* t, EndpointKind kind, cons
   if (publisher_->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
     throw DdsError(fmt::format("QoS profiles: no data_writer profile '{}'", profile));
   apply_timing(qos, timing, policy);
+  if (!identity_.empty()) qos.data_sharing().off();  // Fast DDS 2.9: data sharing bypasses the crypto plugin
   dds::DataWriter* w = publisher_->create_datawriter(t, qos, listener, dds::StatusMask::all());
+  if (w == nullptr && !identity_.empty())
+    throw DdsError(fmt::format("{}: the DataWriter of {} was refused: identity '{}' may not publish it (its "
+                               "permissions, docs/security.md)",
+                               name_, t->get_name(), identity_));
   if (w == nullptr)
     throw DdsError(fmt::format("{}: could not create the DataWriter of {}", name_, t->get_name()));
   log_->debug("writer {} ({}{})", t->get_name(), profile, timing_note(timing, policy));
@@ -170,7 +186,12 @@ dds::DataReader* Participant::make_reader(dds::Topic* t, EndpointKind kind, cons
   if (subscriber_->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
     throw DdsError(fmt::format("QoS profiles: no data_reader profile '{}'", profile));
   apply_timing(qos, timing, policy);
+  if (!identity_.empty()) qos.data_sharing().off();
   dds::DataReader* r = subscriber_->create_datareader(t, qos, listener, dds::StatusMask::all());
+  if (r == nullptr && !identity_.empty())
+    throw DdsError(fmt::format("{}: the DataReader of {} was refused: identity '{}' may not subscribe to it (its "
+                               "permissions, docs/security.md)",
+                               name_, t->get_name(), identity_));
   if (r == nullptr)
     throw DdsError(fmt::format("{}: could not create the DataReader of {}", name_, t->get_name()));
   log_->debug("reader {} ({}{})", t->get_name(), profile, timing_note(timing, policy));

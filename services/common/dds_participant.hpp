@@ -7,7 +7,13 @@
 // participant profile chooses the transports; each endpoint takes the profile of
 // its topic's kind (TopicTraits<T>::kind). The timing QoS of a loop topic
 // (deadline, lifespan) is passed in, computed from the scenario (timing_qos.hpp).
+//
+// With TransportOptions::security the participant loads the DDS-Security builtin
+// plugins (PKI-DH, Access-Permissions, AES-GCM-GMAC) with that identity's files;
+// a writer or reader its permissions do not grant is refused (DdsError naming the
+// topic and the identity).
 
+#include "security/keystore.hpp"
 #include "services/common/dds_types.hpp"
 #include "services/common/timing_qos.hpp"
 
@@ -47,6 +53,9 @@ struct TransportOptions {
   std::string qos_file;            ///< XML profiles; empty: default_qos_file()
   std::string profile = "ptsurg_shm";  ///< participant profile of that file
   std::vector<std::string> peers;  ///< extra UDPv4 initial peers (IPv4 addresses)
+  /// DDS-Security (docs/security.md): the identity's validated files, or none (an
+  /// open participant). Secured, every endpoint has data sharing off.
+  std::optional<security::Credentials> security;
 };
 
 /// $PTSURG_QOS_FILE if set, else deploy/qos/ptsurg_qos.xml of the source tree.
@@ -83,6 +92,8 @@ class Participant {
 
   dds::DomainParticipant* get() const { return participant_; }
   const std::string& name() const { return name_; }
+  /// The authenticated identity of this participant ("" when open).
+  const std::string& identity() const { return identity_; }
 
  private:
   dds::Topic* topic(const char* topic_name, const char* type_name, dds::TopicDataType* type);
@@ -93,6 +104,7 @@ class Participant {
                                const char* profile);
 
   std::string name_;
+  std::string identity_;
   std::shared_ptr<spdlog::logger> log_;
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;

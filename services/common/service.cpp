@@ -225,6 +225,11 @@ int Service::main(int argc, char** argv) {
       ->check(CLI::Range(0, 99));
   app.add_option("--log-level", options_.log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  std::string security_flag;
+  app.add_option("--security", security_flag,
+                 "DDS-Security keystore made by `ptsurg security init` (this service loads its own identity), "
+                 "or off (default: $PTSURG_SECURITY; one is required)")
+      ->type_name("DIR|off");
   add_options(app);
   try {
     app.parse(argc, argv);
@@ -236,6 +241,24 @@ int Service::main(int argc, char** argv) {
   }
   log_->set_level(spdlog::level::from_str(options_.log_level));
   install_signal_handlers();
+
+  // Before anything else: a bad keystore file is bad input (exit 2), never an open participant.
+  const auto choice = security::resolve_choice(security_flag);
+  if (!choice) {
+    log_->error("{}", security::no_choice_message());
+    return kExitBadInput;
+  }
+  if (choice->off) {
+    log_->warn("DDS-Security OFF ({} off): any participant on domain {} can read this service and command it",
+               choice->source, options_.transport.domain_id);
+  } else {
+    try {
+      options_.transport.security = security::load_credentials(choice->dir, name_);
+    } catch (const security::SecurityError& e) {
+      log_->error("security ({} {}): {}", choice->source, choice->dir.string(), e.what());
+      return kExitBadInput;
+    }
+  }
 
   try {
     scenario_ = config::load_scenario(options_.scenario_file, options_.overrides);

@@ -18,8 +18,11 @@
 //   --config FILE  --set KEY=VALUE ...  --domain N  --clock lockstep|realtime
 //   --qos-file FILE  --profile NAME  --peer ADDR ...  --qos-margin-s S
 //   --startup-timeout-s S  --step-timeout-s S  --log-level LEVEL  --rt-priority N
+//   --security DIR|off     DDS-Security keystore (`ptsurg security init`), default
+//                          $PTSURG_SECURITY; one of them is required (docs/security.md):
+//                          a service never joins the domain open unless told "off"
 // Exit codes: 0 finished or stopped by a signal, 1 runtime failure (DDS, a peer
-// lost or never seen), 2 bad input (options, scenario), 3 the plant diverged.
+// lost or never seen), 2 bad input (options, scenario, a keystore file), 3 the plant diverged.
 
 #include "core/sim/scenario.hpp"
 #include "services/common/dds_participant.hpp"

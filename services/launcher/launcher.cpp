@@ -294,6 +294,21 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
   std::error_code ec;
   if (!fs::is_directory(o.log_dir, ec)) throw LaunchError("", "log directory " + o.log_dir.string() + " does not exist");
 
+  const auto security_choice = security::resolve_choice(o.security);
+  if (!security_choice) throw LaunchError("", security::no_choice_message());
+  TransportOptions recorder_transport = o.transport;
+  std::string security_arg = "off";
+  if (security_choice->off) {
+    say(fmt::format("warning: DDS-Security OFF ({} off): any participant on domain {} can read and command the loop",
+                    security_choice->source, o.transport.domain_id));
+  } else {
+    for (const auto& name : o.services) (void)security::load_credentials(security_choice->dir, name);
+    recorder_transport.security = security::load_credentials(security_choice->dir, "launcher");
+    security_arg = fs::absolute(security_choice->dir).string();
+    say(fmt::format("DDS-Security on: keystore {}", security_arg));
+  }
+  result.secured = !security_choice->off;
+
   struct Priority {  // SCHED_FIFO for the recorder while the run lasts, if asked
     bool raised = false;
     ~Priority() {
@@ -313,7 +328,7 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
   const fs::path journal_file = o.journal_file.empty() ? o.log_dir / "alarms.sqlite" : o.journal_file;
   const std::int64_t journal_seq0 = journal_last_seq(journal_file);
   children.reserve(o.services.size());
-  std::unique_ptr<Recorder> recorder = std::make_unique<Recorder>(o.transport, steps, log);
+  std::unique_ptr<Recorder> recorder = std::make_unique<Recorder>(recorder_transport, steps, log);
   RunGuard guard{children, recorder, std::chrono::milliseconds(static_cast<long>(1e3 * o.grace_s)),
                  o.transport.domain_id};
 
@@ -337,7 +352,8 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
              {"--qos-margin-s", fmt::format("{}", o.qos_margin_s)},
              {"--startup-timeout-s", fmt::format("{}", o.startup_timeout_s)},
              {"--step-timeout-s", fmt::format("{}", o.step_timeout_s)},
-             {"--rt-priority", std::to_string(o.rt_priority)}}) {
+             {"--rt-priority", std::to_string(o.rt_priority)},
+             {"--security", security_arg}}) {
       argv.push_back(flag);
       argv.push_back(value);
     }
@@ -506,8 +522,8 @@ LaunchResult launch(const core::sim::Scenario& scenario, const LaunchOptions& o)
 
 std::string dds_json(const LaunchResult& r, const LaunchOptions& o) {
   std::string out = "{\n";
-  out += fmt::format("  \"clock\": \"{}\",\n  \"domain\": {},\n  \"profile\": \"{}\",\n", to_string(o.clock),
-                     o.transport.domain_id, o.transport.profile);
+  out += fmt::format("  \"clock\": \"{}\",\n  \"domain\": {},\n  \"profile\": \"{}\",\n  \"security\": {},\n",
+                     to_string(o.clock), o.transport.domain_id, o.transport.profile, r.secured ? "true" : "false");
   out += "  \"qos\": [";
   for (std::size_t i = 0; i < r.timing.size(); ++i) {
     const auto& t = r.timing[i];

@@ -63,6 +63,11 @@ struct LaunchOptions {
   double grace_s = 3.0;
   double qos_margin_s = 0.005;
   int rt_priority = 0;                    ///< --rt-priority of every service (0: normal scheduling)
+  /// DDS-Security: a keystore DIR (`ptsurg security init`; each service loads its own
+  /// identity, the recorder "launcher"), "off", or "" for $PTSURG_SECURITY — one of
+  /// them is required (LaunchError otherwise). Every identity the run needs is
+  /// validated before any process starts (security::SecurityError naming the file).
+  std::string security;
   /// Progress lines for the user ("started controller (pid 123)"); may be empty.
   std::function<void(const std::string&)> on_event;
 };
@@ -90,6 +95,7 @@ struct RealtimeStats {
 };
 
 struct LaunchResult {
+  bool secured = false;  ///< the run's participants used DDS-Security
   core::sim::Trace trace{core::sim::trace_columns()};
   core::sim::Metrics metrics;
   std::vector<TopicTiming> timing;     ///< the QoS the services computed (same function)

@@ -9,6 +9,7 @@
 #include "core/observer/pt_observer.hpp"
 #include "core/sim/plant.hpp"
 #include "core/sim/simulator.hpp"
+#include "security/keystore.hpp"
 #include "services/launcher/launcher.hpp"
 
 #include <fmt/format.h>
@@ -44,6 +45,10 @@ CLI::App* add_run_subcommand(CLI::App& app, cli::RunOptions& common, RunCommandO
   run->add_option("--rt-priority", o.rt_priority,
                   "Realtime: run every service with SCHED_FIFO at this priority (needs the privilege)")
       ->check(CLI::Range(0, 99));
+  run->add_option("--security", o.security,
+                  "DDS-Security keystore (`ptsurg security init DIR`), or off (default: $PTSURG_SECURITY, else a "
+                  "keystore made for this run)")
+      ->type_name("DIR|off");
   run->add_option("--grace-s", o.grace_s, "Wait after SIGTERM before SIGKILL when stopping the services")
       ->check(CLI::Range(0.0, 60.0));
   return run;
@@ -109,7 +114,28 @@ int run_run(const cli::RunOptions& common, const RunCommandOptions& o) {
   if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("cannot create a log directory in /tmp");
   const fs::path logs = tmpl;
 
+  // Secure by default: a keystore for this run unless one (or "off") is given.
+  std::optional<fs::path> run_keystore;
+  std::string security = o.security;
+  if (!security::resolve_choice(security)) {
+    std::string keys = (fs::temp_directory_path() / "ptsurg-keys-XXXXXX").string();
+    if (::mkdtemp(keys.data()) == nullptr) throw std::runtime_error("cannot create a keystore directory in /tmp");
+    run_keystore = fs::path(keys) / "keystore";
+    security::init_keystore(*run_keystore);
+    security = run_keystore->string();
+    std::fprintf(stderr, "ptsurg: secured with a keystore made for this run: %s (a console joins with "
+                 "`ptsurg alarms --live --security %s`; removed at the end)\n", security.c_str(), security.c_str());
+  }
+  struct RemoveKeystore {
+    std::optional<fs::path> dir;
+    ~RemoveKeystore() {
+      std::error_code ec;
+      if (dir) fs::remove_all(dir->parent_path(), ec);
+    }
+  } remove_keystore{run_keystore};
+
   LaunchOptions lo;
+  lo.security = security;
   lo.scenario_file = common.scenario_file;
   lo.overrides = common.overrides;
   lo.clock = o.clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;

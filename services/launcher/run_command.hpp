@@ -5,6 +5,10 @@
 // metrics.json (plus a "dds" member: clock, QoS, services, realtime figures),
 // scenario.yaml, the plots, and logs/ with each service's log.
 //
+// Secured by default: without --security or $PTSURG_SECURITY it makes a keystore for
+// the run (`ptsurg security init` in a private temporary directory, printed so that a
+// console can join with it, removed at the end); `--security off` is a logged warning.
+//
 // Compiled into the ptsurg executable (services/launcher/CMakeLists.txt), so
 // that it can use the cli's output code; cli/main.cpp only registers it.
 
@@ -27,6 +31,9 @@ struct RunCommandOptions {
   double step_timeout_s = 10.0;
   double grace_s = 3.0;
   int rt_priority = 0;
+  /// --security DIR|off; empty: $PTSURG_SECURITY, else a keystore made for this run
+  /// (secure by default, docs/security.md).
+  std::string security;
 };
 
 /// Adds the `run` subcommand; `add_common` adds the options it shares with

@@ -375,6 +375,10 @@ void add_console_options(CLI::App& alarms, ConsoleOptions& o) {
   alarms.add_option("--profile", o.transport.profile, "Participant profile: ptsurg_shm (default), ptsurg_udp, ptsurg_test");
   alarms.add_option("--qos-file", o.transport.qos_file, "Fast DDS XML profiles (default deploy/qos/ptsurg_qos.xml)")
       ->type_name("FILE");
+  alarms.add_option("--security", o.security,
+                    "DDS-Security keystore of the run (the console's identity; `ptsurg run` prints the one it made), "
+                    "or off (default: $PTSURG_SECURITY; one is required)")
+      ->type_name("DIR|off");
   alarms.add_option("--peer", o.transport.peers, "IPv4 address of another host to discover (repeatable; ptsurg_udp)");
   CLI::App* ack = alarms.add_subcommand("ack", "Acknowledge one alarm (its id as --live shows it)");
   ack->add_option("id", o.alarm_id, "Alarm id, up to 8 hex digits")->required()->type_name("ID");
@@ -399,6 +403,13 @@ int run_console(ConsoleOptions o) {
   if (o.operator_id.empty()) o.operator_id = default_operator();
   std::uint32_t id = 0;
   if (o.action == "ack") id = parse_alarm_id(o.alarm_id);
+  const auto choice = security::resolve_choice(o.security);
+  if (!choice) throw std::invalid_argument("alarms: " + security::no_choice_message());
+  if (choice->off)
+    std::fprintf(stderr, "ptsurg: warning: DDS-Security OFF (%s off): this console joins the domain open\n",
+                 choice->source.c_str());
+  else
+    o.transport.security = security::load_credentials(choice->dir, "console");  // SecurityError: exit 2
   Console c(o);
   if (o.action == "ack") return acknowledge(c, o, id);
   if (o.action == "resume") return resume(c, o);

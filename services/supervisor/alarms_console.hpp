@@ -41,6 +41,7 @@ struct ConsoleOptions {
   std::string action;       ///< "", "ack", "resume", "pause-audio"
   std::string alarm_id;     ///< ack: 8 hex digits
   TransportOptions transport{};
+  std::string security;     ///< --security DIR|off; empty: $PTSURG_SECURITY (one is required)
 };
 
 /// Adds --live/--once/--duration-s/--timeout-s/--operator and the transport options

@@ -16,7 +16,10 @@ function(ptsurg_dds_test name)
   if(A_SERIAL)
     set(serial TRUE)  # measures wall time: nothing else runs beside it
   endif()
-  catch_discover_tests(${name} TEST_PREFIX "dds: " PROPERTIES TIMEOUT 90 RUN_SERIAL ${serial})
+  # The loop's tests run open unless they choose otherwise (tests/dds/security_test.cpp
+  # does): the services refuse to start without a security choice (docs/security.md).
+  catch_discover_tests(${name} TEST_PREFIX "dds: " PROPERTIES TIMEOUT 90 RUN_SERIAL ${serial}
+                       ENVIRONMENT PTSURG_SECURITY=off)
 endfunction()
 
 ptsurg_dds_test(test_dds_timing_qos SOURCES timing_qos_test.cpp LIBS ptsurg::timing_qos ptsurg::config)
@@ -36,5 +39,9 @@ if(TARGET ptsurg)
   set_tests_properties(dds.cli_run PROPERTIES TIMEOUT 120)
   add_test(NAME dds.cli_alarms COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_alarms_cli.sh $<TARGET_FILE:ptsurg>
                                        ${PROJECT_SOURCE_DIR} 136)
-  set_tests_properties(dds.cli_alarms PROPERTIES TIMEOUT 180)
+  set_tests_properties(dds.cli_alarms PROPERTIES TIMEOUT 180 ENVIRONMENT PTSURG_SECURITY=off)
+  add_test(NAME dds.cli_security COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_security_cli.sh $<TARGET_FILE:ptsurg>
+                                         ${PROJECT_SOURCE_DIR} 155)
+  set_tests_properties(dds.cli_security PROPERTIES TIMEOUT 120)
 endif()
+ptsurg_dds_test(test_dds_security SOURCES security_test.cpp LIBS ptsurg::launcher ptsurg::config)
