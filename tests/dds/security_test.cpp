@@ -23,6 +23,7 @@
 #include <catch2/catch.hpp>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
@@ -33,6 +34,7 @@ using namespace ptsurg::services;
 using namespace ptsurg::services::launcher;
 namespace fs = std::filesystem;
 namespace sec = ptsurg::security;
+namespace fdds = eprosima::fastdds::dds;
 using ptsurg::testing::TempDir;
 
 namespace {
@@ -48,11 +50,11 @@ std::string slurp(const fs::path& p) {
 
 /// Counts the samples a reader receives.
 template <class T>
-struct Counting : dds::DataReaderListener {
+struct Counting : fdds::DataReaderListener {
   std::atomic<int> received{0};
-  void on_data_available(dds::DataReader* r) override {
+  void on_data_available(fdds::DataReader* r) override {
     T sample;
-    dds::SampleInfo info;
+    fdds::SampleInfo info;
     while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK)
       if (info.valid_data) ++received;
   }
@@ -72,7 +74,7 @@ std::size_t followed_from(const ptsurg::core::sim::Trace& t) {
   return k;
 }
 
-void publish_reference(dds::DataWriter* w) {
+void publish_reference(fdds::DataWriter* w) {
   ptsurg::idl::ReferenceCommand ref;
   ref.r_rad({0.2, -0.3});
   ref.event(true);
@@ -128,6 +130,7 @@ TEST_CASE("secured lockstep equals the simulator and an unauthenticated particip
   REQUIRE(safety->write(&hold));
 
   std::atomic<bool> done{false};
+  std::atomic<int> most_matched{0};  // over the run: the services are gone when it ends
   std::thread flood([&] {
     ptsurg::idl::ActuatorCommand u;
     u.controller("controller");
@@ -137,6 +140,10 @@ TEST_CASE("secured lockstep equals the simulator and an unauthenticated particip
       u.stamp().k(k % 2000);
       actuator->write(&u);
       ++k;
+      if (k % 64 == 0)
+        most_matched = std::max({most_matched.load(), matched_count(actuator), matched_count(reference),
+                                 matched_count(safety), matched_count(fault), matched_count(measurement_reader),
+                                 matched_count(heartbeat_reader)});
       std::this_thread::sleep_for(std::chrono::microseconds(200));
     }
   });
@@ -155,13 +162,8 @@ TEST_CASE("secured lockstep equals the simulator and an unauthenticated particip
   flood.join();
 
   CHECK(r.secured);
-  // Nothing of the intruder matched, nothing reached it.
-  CHECK(matched_count(reference) == 0);
-  CHECK(matched_count(fault) == 0);
-  CHECK(matched_count(safety) == 0);
-  CHECK(matched_count(actuator) == 0);
-  CHECK(matched_count(measurement_reader) == 0);
-  CHECK(matched_count(heartbeat_reader) == 0);
+  // Nothing of the intruder matched at any time of the run, nothing reached it.
+  CHECK(most_matched == 0);
   CHECK(measurements.received == 0);
   CHECK(heartbeats.received == 0);
   // The run is the simulator's, step for step: no foreign reference, fault, hold or command.
