@@ -53,9 +53,12 @@ code=$?
 grep -q "$PERM" "$TMP/bad.out" || fail run_tampered "ptsurg run did not name $PERM: $(tail -3 "$TMP/bad.out")"
 [ ! -e "$TMP/bad" ] || fail run_tampered "ptsurg run wrote --out"
 grep -q "started plant" "$TMP/bad.out" && fail run_tampered "a service was started"
+CPERM="$KS/enclaves/console/permissions.p7s"
+sed -i 's#<topic>ptsurg/alarm_ack</topic>#<topic>ptsurg/safety_command</topic>#' "$CPERM"
 PTSURG_SECURITY="$KS" "$PTSURG" alarms --live --once "${DDS[@]}" --timeout-s 0.5 >"$TMP/console.out" 2>&1 </dev/null
 code=$?
-[ $code -eq 2 ] || fail console "ptsurg alarms (console identity) with a tampered keystore... exited $code"
+[ $code -eq 2 ] || fail console "ptsurg alarms with a tampered console permissions file exited $code, not 2"
+grep -q "$CPERM" "$TMP/console.out" || fail console "ptsurg alarms did not name $CPERM: $(cat "$TMP/console.out")"
 "$PTSURG" alarms --live --once "${DDS[@]}" --timeout-s 0.5 >"$TMP/console2.out" 2>&1 </dev/null
 code=$?
 [ $code -eq 2 ] || fail console "ptsurg alarms without a security choice exited $code, not 2"
