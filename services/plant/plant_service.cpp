@@ -1,5 +1,6 @@
 #include "services/plant/plant_service.hpp"
 
+#include "services/common/authenticated_publisher.hpp"
 #include "services/common/clock.hpp"
 #include "services/common/sample_checks.hpp"
 
@@ -187,11 +188,13 @@ void PlantService::apply_fault_commands(std::uint64_t k) {
       apply_profile_change(next, to_profile(f.channel()), f.joint(), stop, p);
       channels_->reconfigure(next);
       ++faults_applied_;
-      log().warn("fault command from '{}' at step {}: {} (offset {}, amplitude {}, onset {} s)", f.issuer().to_string(),
-                 k, what, p.offset, p.amplitude, p.onset_s);
+      log().warn("fault command from '{}'{} at step {}: {} (offset {}, amplitude {}, onset {} s)",
+                 f.issuer().to_string(), authenticated_publisher(participant(), topics::kFaultCommand), k, what,
+                 p.offset, p.amplitude, p.onset_s);
     } catch (const core::ConfigError& e) {
       ++faults_refused_;
-      log().warn("fault command from '{}' refused: {}: {}", f.issuer().to_string(), what, e.what());
+      log().warn("fault command from '{}'{} refused: {}: {}", f.issuer().to_string(),
+                 authenticated_publisher(participant(), topics::kFaultCommand), what, e.what());
     }
   }
 }
@@ -236,7 +239,9 @@ void PlantService::apply_safety_commands(std::uint64_t k) {
     safety_pending_.store(false, std::memory_order_relaxed);
   }
   for (const auto& sc : commands) {
-    const std::string who = sc.operator_id().size() > 0 ? sc.operator_id().to_string() : "supervisor";
+    // The free-text operator, then (secured) the authenticated identity that sent the command.
+    const std::string who = (sc.operator_id().size() > 0 ? sc.operator_id().to_string() : "supervisor") +
+                            authenticated_publisher(participant(), topics::kSafetyCommand);
     if (sc.action() == idl::SAFETY_ACTION_HOLD) {
       enter_hold(k, idl::PLANT_MODE_HOLD_SUPERVISOR,
                  fmt::format("HOLD from {} (alarm {:08x}): {}", who, sc.alarm_id(), sc.reason().to_string()));

@@ -1,5 +1,6 @@
 #include "services/supervisor/supervisor_service.hpp"
 
+#include "services/common/authenticated_publisher.hpp"
 #include "services/common/clock.hpp"
 #include "services/common/loop_tap.hpp"
 #include "services/common/sample_checks.hpp"
@@ -473,7 +474,9 @@ std::vector<const cs::Alarm*> SupervisorService::hold_alarms() const {
 }
 
 void SupervisorService::handle_request(const idl::AlarmAck& r) {
-  const std::string who = r.operator_id().to_string();
+  // The operator's free text, then (secured) the authenticated identity behind the request,
+  // which is what the journal records: only the console identity may publish AlarmAck.
+  const std::string who = r.operator_id().to_string() + authenticated_publisher(participant(), topics::kAlarmAck);
   switch (r.request()) {
     case idl::OPERATOR_REQUEST_ACKNOWLEDGE: {
       const auto tr = safety_->acknowledge(r.alarm_id(), t_s_, who);
