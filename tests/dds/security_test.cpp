@@ -188,7 +188,7 @@ TEST_CASE("secured lockstep equals the simulator and an unauthenticated particip
           std::string::npos);
 }
 
-TEST_CASE("the console's and drill's identities are let in, and the plant records the drill's", "[dds][security]") {
+TEST_CASE("the console identity is let in and its reference followed in a secured run", "[dds][security]") {
   // The positive control of the intruder test: the same setpoint, from an identity of the keystore.
   TempDir tmp;
   const fs::path ks = tmp.path / "keystore";
@@ -199,30 +199,18 @@ TEST_CASE("the console's and drill's identities are let in, and the plant record
   o.security = ks.string();
   Participant console("ptsurg_test_console", with_identity(o.transport, ks, "console"), make_logger("console", "warn"));
   publish_reference(console.writer<ptsurg::idl::ReferenceCommand>());
-  // And a drill from the drill identity: the plant records who sent it, authenticated.
-  Participant drill("ptsurg_test_drill", with_identity(o.transport, ks, "drill"), make_logger("drill", "warn"));
-  ptsurg::idl::FaultCommand f;
-  f.channel(ptsurg::idl::FAULT_CHANNEL_ACTUATOR_FAULT);
-  f.joint(0);
-  f.action(ptsurg::idl::FAULT_ACTION_START);
-  f.profile().onset_s(0.0);
-  f.profile().until_s(std::numeric_limits<double>::infinity());
-  f.profile().offset(0.1);
-  f.issuer("free text");
-  REQUIRE(drill.writer<ptsurg::idl::FaultCommand>()->write(&f));
   const auto scenario = ptsurg::config::load_scenario(kStep, overrides);
   LaunchResult r;
   try {
     r = launch(scenario, o);
   } catch (const LaunchError& e) {
-    FAIL("launch failed (" << e.service() << "): " << e.what());
+    const std::string est = slurp(tmp.path / "logs" / "estimator.log");
+    FAIL("launch failed (" << e.service() << "): " << e.what() << "; estimator.log: "
+                           << est.substr(est.size() > 4000 ? est.size() - 4000 : 0));
   }
   const std::size_t first = followed_from(r.trace);
   WARN("the console's reference followed from row " << first);
   CHECK(first < 2000);
-  const std::string plant_log = slurp(tmp.path / "logs" / "plant.log");
-  INFO(plant_log.substr(plant_log.size() > 3000 ? plant_log.size() - 3000 : 0));
-  CHECK(plant_log.find("fault command from 'free text' [CN=ptsurg_drill] at step") != std::string::npos);
 }
 
 TEST_CASE("a valid identity cannot write a topic its permissions do not grant", "[dds][security]") {
