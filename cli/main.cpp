@@ -13,6 +13,7 @@
 #ifdef PTSURG_WITH_DDS
 #include "services/launcher/run_command.hpp"
 #include "services/supervisor/alarms_console.hpp"
+#include "services/console/console_server.hpp"
 #endif
 
 #include <CLI/CLI.hpp>
@@ -114,6 +115,8 @@ int main(int argc, char** argv) {
 #ifdef PTSURG_WITH_DDS
   ptsurg::services::console::ConsoleOptions console_opts;
   ptsurg::services::console::add_console_options(*alarms, console_opts);
+  ptsurg::services::console::WebConsoleOptions web_opts;
+  CLI::App* web = ptsurg::services::console::add_web_console_subcommand(app, web_opts);
 #endif
 
   // CLI11 reports an unknown subcommand as "A subcommand is required": name it.
@@ -144,6 +147,13 @@ int main(int argc, char** argv) {
     }
 #ifdef PTSURG_WITH_DDS
     if (run->parsed()) return ptsurg::services::launcher::run_run(run_opts, dds_opts);
+    if (web->parsed()) {
+      try {
+        return ptsurg::services::console::run_web_console(web_opts);
+      } catch (const std::invalid_argument& e) {
+        return fail(kExitBadInput, fmt::format("console: {}", e.what()));
+      }
+    }
 #endif
     if (alarms->parsed()) {
       if (!history_opts.journal_file.empty()) return ptsurg::cli::run_alarm_history(history_opts);

@@ -18,3 +18,4 @@ add_subdirectory(estimator)
 add_subdirectory(controller)
 add_subdirectory(supervisor)
 add_subdirectory(launcher)
+add_subdirectory(console)  # `ptsurg console`: the browser console
