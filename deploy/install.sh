@@ -8,6 +8,8 @@ packages=(
   libeigen3-dev libspdlog-dev libfmt-dev catch2 libyaml-cpp-dev libcli11-dev
   libbenchmark-dev gnuplot-nox libsqlite3-dev
   libfastrtps-dev fastddsgen
+  libcpp-httplib-dev nlohmann-json3-dev libjs-dygraphs        # ptsurg console (docs/console.md)
+  chromium chromium-driver python3-selenium                   # its browser test (tests/console)
 )
 
 missing=()

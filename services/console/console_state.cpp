@@ -306,7 +306,7 @@ nlohmann::json ConsoleState::snapshot(std::int64_t now_ns) const {
         c.action() != idl::SAFETY_ACTION_STOP)
       continue;
     plant["last_command"] = {{"action", safety_action_name(c.action())},
-                             {"by", c.operator_id().empty() ? "supervisor" : c.operator_id().to_string()},
+                             {"by", c.operator_id().size() == 0 ? std::string("supervisor") : c.operator_id().to_string()},
                              {"why", c.reason().to_string()},
                              {"t_s", c.stamp().t_s()}};
     if (plant_mode_ != idl::PLANT_MODE_HOLD_COMMAND_DEADLINE && c.action() == idl::SAFETY_ACTION_HOLD) {
