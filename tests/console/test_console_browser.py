@@ -1,11 +1,12 @@
 """`ptsurg console` in a real browser (Debian's headless chromium, chromedriver and
 python3-selenium) against a short realtime `ptsurg run` of the step scenario (an
-actuator fault from t = 4 s):
+actuator fault from t = 4 s, a sensor fault from t = 6 s):
 
   - two browsers open the page before the run; the first gets the token from the
     printed URL and an operator name;
-  - the high actuator-fault alarm row appears (priority by colour and the "!!!"
-    label), is acknowledged by a click on its button, and shows acknowledged in
+  - the high sensor-fault alarm row appears (priority by colour and the "!!!"
+    label; every row's label matches its priority), is acknowledged by a
+    click on its button, and shows acknowledged in
     both browsers;
   - the plots receive points (every series of θ against r);
   - the run's journal records the acknowledgement with the operator's name;
@@ -78,12 +79,15 @@ def main():
                         "--out", os.path.join(work, "run")], os.path.join(work, "run.log"))
 
         def fault_row():
-            return next((r for r in rows(first) if r[1] == "high" and r[2] == "active" and r[3].startswith("actuator_fault")),
-                        None)
+            return next((r for r in rows(first) if r[1] == "high" and r[2] in ("active", "latched")
+                         and r[3].startswith("sensor_fault")), None)
 
-        row = cp.wait_for("the high actuator_fault row", fault_row, 60)
+        row = cp.wait_for("a high sensor_fault row", fault_row, 60)
         alarm_id = row[0]
-        c.check("priority_label", row[4] == "!!! HIGH", f"{row}")
+        marks = {"high": "!!! HIGH", "medium": "!! MEDIUM", "low": "! LOW"}
+        shown = rows(first)
+        c.check("priority_labels", all(r[4] == marks[r[1]] for r in shown), f"{shown}")
+        c.check("medium_actuator_fault", any(r[3].startswith("actuator_fault") for r in shown), f"{shown}")
         colour = first.find_element(By.CSS_SELECTOR, f'tr[data-alarm-id="{alarm_id}"] td.prio').value_of_css_property(
             "background-color")
         c.check("priority_colour", colour in ("rgba(213, 0, 0, 1)", "rgb(213, 0, 0)"), colour)
@@ -100,10 +104,10 @@ def main():
         points = cp.wait_for("plot points", lambda: first.execute_script("return window.ptsurgConsole.points") > 100, 20)
         c.check("points", points, "no plot points")
         # The θ-against-r plot holds the run's rows: dygraphs' own view of its data.
-        n = first.execute_script("""
-            const g = document.querySelector('#plot-track canvas');
-            return g ? document.querySelectorAll('#plots canvas').length : 0;""")
-        c.check("plots_drawn", n >= 4, f"{n} plot canvases")
+        cp.wait_for("rows in the θ plot", lambda: first.execute_script("return window.ptsurgConsole.trackRows()") > 50, 10)
+        theta1 = first.execute_script("return window.ptsurgConsole.lastTheta1()")
+        c.check("plot_theta", isinstance(theta1, (int, float)) and 0.0 < theta1 < 2.0, f"last θ1 {theta1!r}")
+        c.check("second_points", second.execute_script("return window.ptsurgConsole.points") > 100, "second browser: no points")
         first.save_screenshot(os.path.join(out_dir, "console.png"))
 
         rc = run.wait(timeout=120)

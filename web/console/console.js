@@ -304,7 +304,13 @@ function redrawPlots() {
 setInterval(redrawPlots, 250);
 
 // ---------------------------------------------------------------- the stream
-window.ptsurgConsole = { points: 0, states: 0 };
+// For tests and the curious: what the θ-against-r plot holds (rows, last θ1).
+window.ptsurgConsole = {
+  points: 0,
+  states: 0,
+  trackRows: () => (plots ? plots.track.g.numRows() : 0),
+  lastTheta1: () => (plots && plots.track.g.numRows() ? plots.track.g.getValue(plots.track.g.numRows() - 1, 1) : null),
+};
 function connect() {
   const es = new EventSource("/api/events");
   es.onopen = () => { $("stream").textContent = "stream: live"; $("stream").className = ""; };
