@@ -273,7 +273,7 @@ function hline(values, colour) {
 function makePlots(limits) {
   const opts = (title, labels, ylabel, extra) => Object.assign({
     title, labels, ylabel, xlabel: "t (s)", legend: "always", labelsSeparateLines: false, connectSeparatedPoints: true,
-    labelsDiv: undefined, strokeWidth: 1.2,
+    strokeWidth: 1.2,
   }, extra || {});
   const empty = (n) => [new Array(n).fill(0)];
   const fa = limits.actuator_threshold_nm, fs = limits.sensor_threshold_rad;
