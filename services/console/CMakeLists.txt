@@ -14,7 +14,8 @@ target_link_libraries(ptsurg_console_state
 if(TARGET ptsurg)
   target_sources(ptsurg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/console_server.cpp)
   target_link_libraries(ptsurg PRIVATE ptsurg::console_state PkgConfig::PTSURG_HTTPLIB Threads::Threads)
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/console_server.cpp PROPERTIES COMPILE_DEFINITIONS
+  # Source properties are per directory: set it where the ptsurg target is.
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/console_server.cpp TARGET_DIRECTORY ptsurg PROPERTIES COMPILE_DEFINITIONS
     "PTSURG_CONSOLE_SOURCE_WEB_DIR=\"${PROJECT_SOURCE_DIR}/web/console\"")
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/web/console DESTINATION share/ptsurg/web)
 endif()

@@ -189,7 +189,7 @@ TEST_CASE("console state shows who held the plant and why, what blocks a RESUME,
   const auto a = s.resume_answer("nurse", 1500);
   REQUIRE(a.has_value());
   CHECK(a->action() == idl::SAFETY_ACTION_NONE);
-  CHECK(s.snapshot(0)["plant"]["last_refusal"]["why"] == refusal.reason());
+  CHECK(s.snapshot(0)["plant"]["last_refusal"]["why"] == refusal.reason().to_string());
 
   m.samples()[0].mode(idl::PLANT_MODE_RUN);
   s.on_measurements(m);
