@@ -1,5 +1,7 @@
 """`ptsurg console` in a real browser (Debian's headless chromium, chromedriver and
-python3-selenium) against a short realtime `ptsurg run` of the step scenario (an
+python3-selenium) against a lockstep `ptsurg run` of the step scenario, 60 s of loop
+time (10-30 s of wall time; lockstep, because a realtime loop on a loaded host
+raises delay alarms and holds, which is the page working but not this test; an
 actuator fault from t = 4 s, a sensor fault from t = 6 s):
 
   - two browsers open the page before the run; the first gets the token from the
@@ -46,12 +48,11 @@ def browser():
 
 
 def rows(d):
-    """The alarm rows the page shows: [(id, priority, state, code text, label)]."""
-    out = []
-    for tr in d.find_elements(By.CSS_SELECTOR, "#alarm-rows tr[data-alarm-id]"):
-        out.append((tr.get_attribute("data-alarm-id"), tr.get_attribute("data-priority"), tr.get_attribute("data-state"),
-                    tr.find_element(By.CSS_SELECTOR, "td.code").text, tr.find_element(By.CSS_SELECTOR, "td.prio").text))
-    return out
+    """The alarm rows the page shows: [(id, priority, state, code text, label)], read at once."""
+    return [tuple(r) for r in d.execute_script("""
+        return [...document.querySelectorAll('#alarm-rows tr[data-alarm-id]')].map((tr) => [
+          tr.dataset.alarmId, tr.dataset.priority, tr.dataset.state,
+          tr.querySelector('td.code').textContent, tr.querySelector('td.prio').textContent]);""")]
 
 
 def main():
@@ -75,7 +76,7 @@ def main():
         first.find_element(By.ID, "token").click()  # the change event stores the name
         cp.wait_for("the event stream", lambda: first.find_element(By.ID, "stream").text == "stream: live", 20)
 
-        run = cp.start([ptsurg, "run", scenario, "--clock", "realtime", "--set", "sim.duration_s=12", *dds, "--no-plots",
+        run = cp.start([ptsurg, "run", scenario, "--clock", "lockstep", "--set", "sim.duration_s=60", *dds, "--no-plots",
                         "--out", os.path.join(work, "run")], os.path.join(work, "run.log"))
 
         def fault_row():
@@ -119,6 +120,10 @@ def main():
         c.check("journal_ack", any(e["operator"] == OPERATOR for e in acks),
                 f"no acknowledgement of {alarm_id} by {OPERATOR} in the journal: {h.stderr} "
                 f"{[e for e in entries if e['alarm_id'] == alarm_id]}")
+    except Exception:
+        if drivers:
+            drivers[0].save_screenshot(os.path.join(out_dir, "console_failure.png"))
+        raise
     finally:
         for d in drivers:
             try:

@@ -71,8 +71,20 @@ function cell(tr, text, cls) {
   return td;
 }
 
+// The rows are rebuilt only when an alarm changed (not for its age), so that a
+// button does not move or vanish under the operator's pointer.
+let drawnAlarms = "";
 function drawAlarms(s) {
   const body = $("alarm-rows");
+  const key = JSON.stringify(s.alarms.map((a) => Object.assign({}, a, { age_s: 0 })));
+  if (key === drawnAlarms) {
+    for (const a of s.alarms) {
+      const age = body.querySelector(`tr[data-alarm-id="${a.id}"] td.age`);
+      if (age) age.textContent = fmtAge(a.age_s);
+    }
+    return;
+  }
+  drawnAlarms = key;
   body.replaceChildren();
   $("alarm-count").textContent = String(s.alarms.length);
   if (s.alarms.length === 0) {
