@@ -134,15 +134,18 @@ void ConsoleState::note_t(double t_s) {
   if (t_s > t_now_s_) t_now_s_ = t_s;
 }
 
-void ConsoleState::restart_check(const char* block, double gain, double& previous, double t_s, double tp_s,
-                                 double bound) {
-  // A time-base gain only grows within a window (eq. 29); a drop is a restart at t_s.
-  if (std::isfinite(gain) && previous > 0.0 && gain < previous * (1.0 - 1e-9)) {
+void ConsoleState::restart_check(const char* block, double gain, Gain& g, double t_s, double tp_s, double bound) {
+  // A time-base gain only grows within a window (eq. 29). A drop is a restart at
+  // that step if the gain grows again at the next one; a gain released after its
+  // window (after_window: release) drops to k_rho and stays there: no window.
+  if (!std::isfinite(gain)) return;
+  if (g.drop_t_s >= 0.0 && gain > g.previous * (1.0 + 1e-12)) {
     if (windows_.size() >= kMaxWindows) windows_.erase(windows_.begin());
-    windows_.push_back({block, t_s, tp_s, bound, 0.0});
+    windows_.push_back({block, g.drop_t_s, tp_s, bound, 0.0});
     ++generation_;
   }
-  previous = gain;
+  g.drop_t_s = g.previous > 0.0 && gain < g.previous * (1.0 - 1e-9) ? t_s : -1.0;
+  g.previous = gain;
 }
 
 template <class Tap>
@@ -171,7 +174,7 @@ void ConsoleState::on_estimates(const idl::StateEstimateTap& tap) {
     note_t(t);
     e_y_err_rad_ = std::hypot(e.e_y_rad()[0], e.e_y_rad()[1]);
     if (e.observer_active())
-      restart_check("observer", e.rho_o(), rho_o_prev_, t, limits_.observer_tp_s, limits_.e_y_bound_rad);
+      restart_check("observer", e.rho_o(), rho_o_, t, limits_.observer_tp_s, limits_.e_y_bound_rad);
     if (e.stamp().k() % every_ != 0) continue;
     Pending& p = pending(e.stamp().k(), now);
     p.row[0] = t;
@@ -196,7 +199,7 @@ void ConsoleState::on_commands(const idl::ActuatorCommandTap& tap) {
     const double t = c.stamp().t_s();
     note_t(t);
     tracking_err_rad_ = std::hypot(c.theta_hat_rad()[0] - c.r_rad()[0], c.theta_hat_rad()[1] - c.r_rad()[1]);
-    restart_check("controller", c.rho(), rho_c_prev_, t, limits_.controller_tp_s, limits_.tracking_bound_rad);
+    restart_check("controller", c.rho(), rho_c_, t, limits_.controller_tp_s, limits_.tracking_bound_rad);
     if (c.stamp().k() % every_ != 0) continue;
     Pending& p = pending(c.stamp().k(), now);
     p.row[0] = t;

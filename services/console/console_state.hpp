@@ -16,7 +16,8 @@
 //
 // Prescribed-time windows: a window opens at t0 when a time-base gain restarts (the
 // controller's ρ or the observer's ρ_o drops below its previous value: a reference
-// step or a fault onset restarted it) and closes at t0 + T_p; it checks the bound
+// step or a fault onset restarted it, and it grows again at the next step: a gain
+// released after its window drops and stays) and closes at t0 + T_p; it checks the bound
 // of safety.pt_deadline (‖θ̂ − r‖ for the controller, ‖e_y‖ for the observer) as
 // core/safety/deadline_monitor.hpp does. Only the gains' restarts are seen, so the
 // window is the one the loop's blocks apply, not a copy of the supervisor's logic.
@@ -97,6 +98,10 @@ class ConsoleState {
     std::string block;  ///< "controller" | "observer"
     double t0_s = 0.0, tp_s = 0.0, bound_rad = 0.0, error_rad = 0.0;
   };
+  struct Gain {
+    double previous = 0.0;
+    double drop_t_s = -1.0;  ///< the step of a drop not yet confirmed as a restart
+  };
   struct ServiceSeen {
     idl::Heartbeat last;
     std::int64_t seen_ns = 0;
@@ -105,7 +110,7 @@ class ConsoleState {
   Pending& pending(std::uint64_t k, std::int64_t now_ns);  // under mutex_
   void flush_pending(std::int64_t now_ns, bool all);        // under mutex_
   void note_t(double t_s);                                  // under mutex_
-  void restart_check(const char* block, double gain, double& previous, double t_s, double tp_s, double bound);
+  void restart_check(const char* block, double gain, Gain& g, double t_s, double tp_s, double bound);
   template <class Tap>
   void note_readers(const Tap& tap);
 
@@ -122,7 +127,7 @@ class ConsoleState {
   std::deque<std::pair<std::uint64_t, Row>> rows_;
   std::uint64_t seq_ = 0;
   double t_now_s_ = 0.0;
-  double rho_c_prev_ = 0.0, rho_o_prev_ = 0.0;
+  Gain rho_c_, rho_o_;
   std::vector<Window> windows_;  ///< the last few, open or closed
   double audio_paused_until_s_ = -1.0;  ///< loop time; < 0: not paused
   double tracking_err_rad_ = 0.0, e_y_err_rad_ = 0.0;

@@ -158,6 +158,9 @@ TEST_CASE("console state opens a prescribed-time window when the controller's ga
   w = s.snapshot(0)["windows"];
   REQUIRE(w.size() == 1);
   CHECK(w[0]["open"] == false);
+  // A gain released after its window drops to k_rho and stays: no new window.
+  s.on_commands(commands(160, 40, 0.01, 1.0, 0.0));
+  CHECK(s.snapshot(0)["windows"].size() == 1);
 }
 
 TEST_CASE("console state shows who held the plant and why, what blocks a RESUME, and the resume answer") {
