@@ -355,6 +355,16 @@ int run_web_console(const WebConsoleOptions& o) {
   httplib::Server server;
   server.new_task_queue = [] { return new httplib::ThreadPool(24); };
   server.set_keep_alive_timeout(2);
+  // A small send buffer (accepted sockets inherit it): a browser that reads its
+  // event stream slowly blocks the stream's writes within ~1 s of events, and
+  // each write sends the newest state, instead of the kernel queueing minutes
+  // of stale events for it.
+  server.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    int bytes = 32 * 1024;
+    ::setsockopt(sock, SOL_SOCKET, SO_SNDBUF, &bytes, sizeof bytes);
+  });
   server.set_mount_point("/", web_dir);
   server.set_mount_point("/dygraphs", o.dygraphs_dir);
   server.set_default_headers({{"X-Content-Type-Options", "nosniff"}, {"X-Frame-Options", "DENY"}});

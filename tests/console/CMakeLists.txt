@@ -17,5 +17,5 @@ if(TARGET ptsurg)
   add_test(NAME console.browser COMMAND ${PTSURG_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_console_browser.py
                                         $<TARGET_FILE:ptsurg> ${PROJECT_SOURCE_DIR} 172
                                         ${CMAKE_CURRENT_BINARY_DIR}/browser_output)
-  set_tests_properties(console.browser PROPERTIES TIMEOUT 180)
+  set_tests_properties(console.browser PROPERTIES TIMEOUT 300)
 endif()

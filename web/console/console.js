@@ -76,11 +76,14 @@ function cell(tr, text, cls) {
 let drawnAlarms = "";
 function drawAlarms(s) {
   const body = $("alarm-rows");
-  const key = JSON.stringify(s.alarms.map((a) => Object.assign({}, a, { age_s: 0 })));
-  if (key === drawnAlarms) {
+  // The rows' structure: which alarms, in which order, with which button.
+  const key = JSON.stringify(s.alarms.map((a) => [a.id, a.priority, a.state, a.audible]));
+  if (key === drawnAlarms) {  // same rows: update their text in place
     for (const a of s.alarms) {
-      const age = body.querySelector(`tr[data-alarm-id="${a.id}"] td.age`);
-      if (age) age.textContent = fmtAge(a.age_s);
+      const tr = body.querySelector(`tr[data-alarm-id="${a.id}"]`);
+      if (!tr) continue;
+      tr.querySelector("td.age").textContent = fmtAge(a.age_s);
+      tr.querySelector("td.message").textContent = a.message + (a.count > 1 ? ` [${a.count} episodes]` : "");
     }
     return;
   }
@@ -313,7 +316,7 @@ function redrawPlots() {
     if (data.length) p.g.updateOptions({ file: data });
   }
 }
-setInterval(redrawPlots, 250);
+setInterval(redrawPlots, 500);  // 2 Hz: the plots must not slow the alarms' stream
 
 // ---------------------------------------------------------------- the stream
 // For tests and the curious: what the θ-against-r plot holds (rows, last θ1).
