@@ -9,6 +9,8 @@ packages=(
   libbenchmark-dev gnuplot-nox libsqlite3-dev
   libfastrtps-dev fastddsgen
   libssl-dev openssl
+  libcpp-httplib-dev nlohmann-json3-dev libjs-dygraphs        # ptsurg console (docs/console.md)
+  chromium chromium-driver python3-selenium                   # its browser test (tests/console)
 )
 
 missing=()
