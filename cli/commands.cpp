@@ -7,6 +7,7 @@
 #include "config/scenario_writer.hpp"
 #include "core/controller/controller_config.hpp"
 #include "core/sim/simulator.hpp"
+#include "core/sim/tuning.hpp"
 
 #include <fmt/format.h>
 
@@ -96,6 +97,9 @@ void write_run(StagedOutput& staged, const fs::path& dir, const core::sim::Scena
 }
 
 std::string summary_line(const core::sim::Metrics& m) {
+  if (m.diverged)
+    return fmt::format("{}: DIVERGED ({}); settling, tracking and effort not reported", m.controller,
+                       m.diverged_reason);
   return fmt::format("{}: {} steps, settling max {:.4g} s, tracking rms [{:.4g}, {:.4g}] rad, "
                      "effort rms [{:.4g}, {:.4g}] N m, {:.3g} us/step",
                      m.controller, m.steps, m.settling_max_s, m.tracking_rms_rad(0),
@@ -115,41 +119,162 @@ int run_sim(const RunOptions& o) {
   return 0;
 }
 
+namespace {
+
+/// One column of `ptsurg compare`: a controller and how its scenario differs from the base.
+struct CompareVariant {
+  std::string name;
+  core::controller::ControllerKind kind;
+  bool learning_off = false;   ///< controller.ptftc.dnn.gamma = 0 (the ablation)
+  bool observer_fed = false;   ///< controller.<kind>.use_observer = true
+  std::vector<std::string> overrides;  ///< the same, as recorded in that run's metrics.json
+};
+
+std::vector<CompareVariant> compare_variants(bool baselines_observer) {
+  using core::controller::ControllerKind;
+  std::vector<CompareVariant> v{
+      {"ptftc", ControllerKind::kPtftc, false, false, {"controller.kind=ptftc"}},
+      {"ptftc-nolearn", ControllerKind::kPtftc, true, false,
+       {"controller.kind=ptftc", "controller.ptftc.dnn.gamma=0"}},
+      {"smc", ControllerKind::kSmc, false, baselines_observer, {"controller.kind=smc"}},
+      {"pid", ControllerKind::kPid, false, baselines_observer, {"controller.kind=pid"}}};
+  if (baselines_observer) {
+    v[2].overrides.push_back("controller.smc.use_observer=true");
+    v[3].overrides.push_back("controller.pid.use_observer=true");
+  }
+  return v;
+}
+
+core::sim::Scenario variant_scenario(const core::sim::Scenario& base, const CompareVariant& v) {
+  core::sim::Scenario s = base;
+  s.controller = v.kind;
+  if (v.learning_off) s.ptftc.dnn.gamma = 0.0;
+  if (v.observer_fed) s.smc.use_observer = s.pid.use_observer = true;
+  s.validate();
+  return s;
+}
+
+/// A run of `compare`: a loop that goes non-finite is a diverged column, not an error.
+std::optional<core::sim::SimResult> compared_run(const core::sim::Scenario& s, const std::string& name,
+                                                 core::sim::Metrics& metrics) {
+  try {
+    core::sim::SimResult r = timed_simulation(s);
+    r.metrics.controller = name;
+    metrics = r.metrics;
+    return r;
+  } catch (const core::sim::SimulationDiverged& e) {
+    metrics = core::sim::diverged_metrics(s, e.what());
+    metrics.controller = name;
+    return std::nullopt;
+  }
+}
+
+}  // namespace
+
 int run_compare(const RunOptions& o) {
   const core::sim::Scenario base = load(o);
+  const core::sim::Scenario base_fault_free = core::sim::fault_free_variant(base);
   StagedOutput staged(o.out_dir, o.force);
   const auto gnuplot = plotter(o);
   const RunProvenance run = provenance(o);
 
   std::vector<ComparedRun> runs;
   std::vector<PlotSource> sources;
-  for (const auto& name : config::controller_names()) {
-    core::sim::Scenario scenario = base;
-    scenario.controller = core::controller::controller_kind_from_string("controller.kind", name);
-    const core::sim::SimResult result = [&] {
-      try {
-        return timed_simulation(scenario);
-      } catch (const core::sim::SimulationDiverged& e) {
-        throw core::sim::SimulationDiverged(fmt::format("{}: {}", name, e.what()));
-      }
-    }();
-    const fs::path dir = staged.dir() / name;
+  for (const CompareVariant& v : compare_variants(o.baselines_observer)) {
+    const core::sim::Scenario scenario = variant_scenario(base, v);
+    const core::sim::Scenario fault_free = variant_scenario(base_fault_free, v);
+    ComparedRun cr{v.name, {}, {}};
+    const auto result = compared_run(scenario, v.name, cr.metrics);
+    compared_run(fault_free, v.name, cr.fault_free);
+    const fs::path dir = staged.dir() / v.name;
     staged.register_path(dir);
     fs::create_directory(dir);
     RunProvenance r = run;
-    r.overrides.push_back("controller.kind=" + name);
-    write_run(staged, dir, scenario, result, r, o.plots, gnuplot);
-    runs.push_back({name, result.metrics});
-    sources.push_back({dir, result.trace.columns(), name});
+    r.overrides.insert(r.overrides.end(), v.overrides.begin(), v.overrides.end());
+    if (result) {
+      write_run(staged, dir, scenario, *result, r, o.plots, gnuplot);
+      sources.push_back({dir, result->trace.columns(), v.name});
+    } else {
+      staged.register_path(dir / "metrics.json");
+      write_text_file(dir / "metrics.json", metrics_json(cr.metrics, r));
+    }
+    RunProvenance rf = r;
+    rf.overrides.push_back("(fault-free variant: actuator/sensor faults and delays/disturbances with onset > 0 removed)");
+    staged.register_path(dir / "fault_free_metrics.json");
+    write_text_file(dir / "fault_free_metrics.json", metrics_json(cr.fault_free, rf));
+    runs.push_back(std::move(cr));
   }
 
   staged.register_path(staged.dir() / "comparison.json");
   write_text_file(staged.dir() / "comparison.json", comparison_json(runs, run));
-  if (o.plots)
+  if (o.plots && !sources.empty())
     plot(staged, staged.dir(), comparison_plot_files(),
          comparison_plot_script(sources, base.name + " (comparison)"), gnuplot);
   staged.commit();
   std::printf("%s\nptsurg: wrote %s\n", comparison_table(runs).c_str(), o.out_dir.c_str());
+  return 0;
+}
+
+int run_tune(const TuneCliOptions& o) {
+  core::sim::TuneOptions t;
+  if (o.controller == "smc")
+    t.kind = core::controller::ControllerKind::kSmc;
+  else if (o.controller == "pid")
+    t.kind = core::controller::ControllerKind::kPid;
+  else
+    throw UsageError(fmt::format("--controller: '{}' is not tuned (allowed: smc, pid)", o.controller));
+  t.budget = o.budget;
+  t.effort_weight = o.effort_weight;
+  try {
+    t.validate();
+  } catch (const core::ConfigError& e) {
+    throw UsageError(e.what());
+  }
+  if (!o.out_file.empty()) {
+    const fs::path out(o.out_file);
+    const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+    std::error_code ec;
+    if (!fs::is_directory(parent, ec))
+      throw UsageError(fmt::format("--out {}: parent directory {} does not exist", o.out_file, parent.string()));
+    if (fs::is_directory(out, ec)) throw UsageError(fmt::format("--out {}: is a directory", o.out_file));
+    if (fs::exists(out, ec) && !o.force)
+      throw UsageError(fmt::format("--out {}: exists (give --force to replace it)", o.out_file));
+  }
+  RunOptions ro;
+  ro.scenario_file = o.scenario_file;
+  ro.overrides = o.overrides;
+  const core::sim::Scenario scenario = load(ro);
+  const core::sim::TuneResult r = core::sim::tune(scenario, t);
+
+  std::string cmd = fmt::format("ptsurg tune {} --controller {} --budget {} --effort-weight {:g}",
+                                o.scenario_file, o.controller, o.budget, o.effort_weight);
+  for (const auto& s : o.overrides) cmd += " --set " + s;
+  const auto describe_j = [](const core::sim::Objective& j) {
+    return j.diverged ? fmt::format("J = {:.6g} (diverged: {})", j.j, j.diverged_reason)
+                      : fmt::format("J = {:.6g} (ISE {:.6g} rad^2 s, int u^2 {:.6g} N^2 m^2 s)", j.j,
+                                    j.ise, j.integral_u2);
+  };
+  std::string gains_start, gains_best, sets;
+  for (std::size_t i = 0; i < r.params.size(); ++i) {
+    const std::string leaf = r.params[i].key.substr(r.params[i].key.rfind('.') + 1);
+    gains_start += fmt::format("{}{} {:.6g}", i ? ", " : "", leaf, r.start[i]);
+    gains_best += fmt::format("{}{} {:.6g}", i ? ", " : "", leaf, r.best[i]);
+    sets += fmt::format(" --set {}={:.6g}", r.params[i].key, r.best[i]);
+  }
+  std::string yaml = fmt::format(
+      "# Baseline gains found by:\n#   {}\n"
+      "# objective J = ISE(theta - r) + w_u * int |u_s|^2 dt on the scenario's own faults and delays\n"
+      "#   (diverged: J >= {:g}); w_u = {:g}; core/sim/tuning.hpp, docs/control-design.md section 6\n"
+      "# start: {}: {}\n# found: {}: {}\n# simulations: {}\n"
+      "# apply: paste under the scenario's controller section, or{}\n",
+      cmd, t.divergence_penalty, t.effort_weight, gains_start, describe_j(r.start_objective), gains_best,
+      describe_j(r.best_objective), r.evaluations, sets);
+  yaml += fmt::format("controller:\n  {}:\n", o.controller);
+  for (std::size_t i = 0; i < r.params.size(); ++i)
+    yaml += fmt::format("    {}: {:.6g}\n", r.params[i].key.substr(r.params[i].key.rfind('.') + 1), r.best[i]);
+  if (!o.out_file.empty()) write_text_file(o.out_file, yaml);
+  std::printf("%s", yaml.c_str());
+  if (!o.out_file.empty()) std::printf("ptsurg: wrote %s\n", o.out_file.c_str());
   return 0;
 }
 

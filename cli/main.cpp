@@ -96,6 +96,30 @@ int main(int argc, char** argv) {
       "Run ptftc, smc and pid on identical conditions; write DIR/<controller>/..., "
       "DIR/comparison.json and comparison plots; print a side-by-side table.");
   add_run_options(*compare, compare_opts);
+  compare->add_flag("--baselines-observer", compare_opts.baselines_observer,
+                    "Feed smc and pid the observer's estimate (theta_hat, theta_dot_hat) instead of "
+                    "the measurement, so the comparison isolates the control law");
+
+  ptsurg::cli::TuneCliOptions tune_opts;
+  CLI::App* tune = app.add_subcommand(
+      "tune",
+      "Tune a baseline's gains on the scenario (its own faults and delays) by a bounded "
+      "coordinate search minimising J = ISE(theta - r) + w_u int |u_s|^2 dt, diverged runs "
+      "penalised; print the gains as YAML and write them to --out FILE.");
+  tune->add_option("scenario", tune_opts.scenario_file, "Scenario file (YAML)")->required()->type_name("SCENARIO");
+  tune->add_option("--controller", tune_opts.controller, "Baseline to tune: smc or pid")
+      ->required()
+      ->type_name("NAME");
+  tune->add_option("--set", tune_opts.overrides, "Override one scenario key before tuning (as for sim)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  tune->add_option("--out", tune_opts.out_file, "Write the gains (YAML fragment) to FILE")->type_name("FILE");
+  tune->add_flag("--force", tune_opts.force, "Replace an existing FILE");
+  tune->add_option("--budget", tune_opts.budget, "Number of simulations, the start included (>= 2; default 40)")
+      ->type_name("N");
+  tune->add_option("--effort-weight", tune_opts.effort_weight,
+                   "w_u of the objective, rad^2 per (N m)^2 (>= 0; default 1e-5)")
+      ->type_name("W");
 
 #ifdef PTSURG_WITH_DDS
   ptsurg::cli::RunOptions run_opts;
@@ -145,6 +169,7 @@ int main(int argc, char** argv) {
 #ifdef PTSURG_WITH_DDS
     if (run->parsed()) return ptsurg::services::launcher::run_run(run_opts, dds_opts);
 #endif
+    if (tune->parsed()) return ptsurg::cli::run_tune(tune_opts);
     if (alarms->parsed()) {
       if (!history_opts.journal_file.empty()) return ptsurg::cli::run_alarm_history(history_opts);
 #ifdef PTSURG_WITH_DDS
@@ -166,7 +191,9 @@ int main(int argc, char** argv) {
   } catch (const ptsurg::config::ScenarioError& e) {
     return fail(kExitBadInput, e.what());
   } catch (const ptsurg::core::ConfigError& e) {  // a block rejected its config at construction
-    const auto& file = sim->parsed() ? sim_opts.scenario_file : compare_opts.scenario_file;
+    const auto& file = sim->parsed()    ? sim_opts.scenario_file
+                       : tune->parsed() ? tune_opts.scenario_file
+                                        : compare_opts.scenario_file;
     return fail(kExitBadInput, fmt::format("{}: {}", file, e.what()));
   } catch (const ptsurg::core::sim::SimulationDiverged& e) {
     return fail(kExitDiverged, fmt::format("simulation diverged: {}", e.what()));

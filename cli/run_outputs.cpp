@@ -89,6 +89,13 @@ std::string metrics_json(const core::sim::Metrics& m, const RunProvenance& run) 
   j.member("duration_s", m.duration_s);
   j.member("steps", static_cast<long long>(m.steps));
 
+  // A diverged run (state beyond metrics.physical_*): its figures below are null.
+  j.key("divergence").begin_object();
+  j.member("diverged", m.diverged);
+  j.member("t_s", m.diverged_at_s);
+  j.member("reason", m.diverged_reason);
+  j.end_object();
+
   j.key("settling_time_s").begin_object();
   j.member("max", m.settling_max_s);
   j.member("mean", m.settling_mean_s);
@@ -109,6 +116,8 @@ std::string metrics_json(const core::sim::Metrics& m, const RunProvenance& run) 
   vec2(j, m.tracking_rms_rad);
   j.key("max_abs_after_transient_rad");
   vec2(j, m.tracking_max_abs_after_transient_rad);
+  j.key("theta_dot_max_abs_rad_s");
+  vec2(j, m.theta_dot_max_abs_rad_s);
   j.end_object();
 
   j.key("effort").begin_object();
@@ -194,14 +203,20 @@ const ComparedRun* find_run(const std::vector<ComparedRun>& runs, const std::str
 }
 
 struct Ratios {
-  double settling_max, settling_mean, effort_rms, integral_u2;
+  double settling_max, settling_mean, settling_max_fault_free, settling_mean_fault_free, effort_rms,
+      integral_u2;
 };
 
-Ratios ratios(const core::sim::Metrics& baseline, const core::sim::Metrics& proposed) {
-  return {ratio(baseline.settling_max_s, proposed.settling_max_s),
-          ratio(baseline.settling_mean_s, proposed.settling_mean_s),
-          ratio(baseline.effort_rms.norm(), proposed.effort_rms.norm()),
-          ratio(baseline.integral_u2, proposed.integral_u2)};
+/// A diverged run has no ratio (its figures are NaN, ratio() gives NaN).
+Ratios ratios(const ComparedRun& baseline, const ComparedRun& proposed) {
+  const auto& b = baseline.metrics;
+  const auto& p = proposed.metrics;
+  return {ratio(b.settling_max_s, p.settling_max_s),
+          ratio(b.settling_mean_s, p.settling_mean_s),
+          ratio(baseline.fault_free.settling_max_s, proposed.fault_free.settling_max_s),
+          ratio(baseline.fault_free.settling_mean_s, proposed.fault_free.settling_mean_s),
+          ratio(b.effort_rms.norm(), p.effort_rms.norm()),
+          ratio(b.integral_u2, p.integral_u2)};
 }
 
 double recovery(const core::sim::Metrics& m, std::size_t i) {
@@ -236,8 +251,19 @@ std::string comparison_json(const std::vector<ComparedRun>& runs, const RunProve
     const auto& m = r.metrics;
     j.key(r.controller).begin_object();
     j.member("metrics_file", r.controller + "/metrics.json");
+    j.member("diverged", m.diverged);
+    j.member("diverged_reason", m.diverged_reason);
     j.member("settling_time_max_s", m.settling_max_s);
     j.member("settling_time_mean_s", m.settling_mean_s);
+    j.key("fault_free").begin_object();
+    j.member("metrics_file", r.controller + "/fault_free_metrics.json");
+    j.member("diverged", r.fault_free.diverged);
+    j.member("settling_time_max_s", r.fault_free.settling_max_s);
+    j.member("settling_time_mean_s", r.fault_free.settling_mean_s);
+    j.member("integral_u2", r.fault_free.integral_u2);
+    j.key("tracking_rms_rad");
+    j.begin_array(true).value(r.fault_free.tracking_rms_rad(0)).value(r.fault_free.tracking_rms_rad(1)).end_array();
+    j.end_object();
     j.key("effort_rms");
     j.begin_array(true).value(m.effort_rms(0)).value(m.effort_rms(1)).end_array();
     j.member("effort_rms_norm", m.effort_rms.norm());
@@ -257,10 +283,12 @@ std::string comparison_json(const std::vector<ComparedRun>& runs, const RunProve
   if (const ComparedRun* proposed = find_run(runs, kProposed)) {
     for (const auto& r : runs) {
       if (r.controller == kProposed) continue;
-      const Ratios q = ratios(r.metrics, proposed->metrics);
+      const Ratios q = ratios(r, *proposed);
       j.key(r.controller).begin_object();
       j.member("settling_time_max", q.settling_max);
       j.member("settling_time_mean", q.settling_mean);
+      j.member("settling_time_max_fault_free", q.settling_max_fault_free);
+      j.member("settling_time_mean_fault_free", q.settling_mean_fault_free);
       j.member("effort_rms", q.effort_rms);
       j.member("integral_u2", q.integral_u2);
       j.end_object();
@@ -274,7 +302,7 @@ std::string comparison_json(const std::vector<ComparedRun>& runs, const RunProve
 
 std::string comparison_table(const std::vector<ComparedRun>& runs) {
   std::string out;
-  constexpr int kLabel = 34, kCol = 12;
+  constexpr int kLabel = 40, kCol = 14;
   const auto row = [&](const std::string& label, const std::vector<std::string>& cells) {
     out += fmt::format("{:<{}}", label, kLabel);
     for (const auto& c : cells) out += fmt::format("{:>{}}", c, kCol);
@@ -288,11 +316,27 @@ std::string comparison_table(const std::vector<ComparedRun>& runs) {
 
   std::vector<std::string> names;
   for (const auto& r : runs) names.push_back(r.controller);
+  const auto rule = [&] { out += std::string(kLabel + kCol * runs.size(), '-') + '\n'; };
+  const auto ff_row = [&](const std::string& label, auto get) {
+    std::vector<std::string> cells;
+    for (const auto& r : runs) cells.push_back(cell(get(r.fault_free)));
+    row(label, cells);
+  };
+  const auto diverged_row = [&](const std::string& label, bool fault_free) {
+    std::vector<std::string> cells;
+    for (const auto& r : runs) cells.push_back((fault_free ? r.fault_free : r.metrics).diverged ? "DIVERGED" : "no");
+    row(label, cells);
+  };
   row(runs.empty() ? "" : "scenario " + runs.front().metrics.scenario, names);
-  out += std::string(kLabel + kCol * runs.size(), '-') + '\n';
-  metric_row("settling time max (s)", [](const auto& m) { return m.settling_max_s; });
-  metric_row("settling time mean (s)", [](const auto& m) { return m.settling_mean_s; });
+  rule();
+  diverged_row("diverged, faults on", false);
+  diverged_row("diverged, fault-free", true);
+  metric_row("settling max, faults on (s)", [](const auto& m) { return m.settling_max_s; });
+  metric_row("settling mean, faults on (s)", [](const auto& m) { return m.settling_mean_s; });
+  ff_row("settling max, fault-free (s)", [](const auto& m) { return m.settling_max_s; });
+  ff_row("settling mean, fault-free (s)", [](const auto& m) { return m.settling_mean_s; });
   metric_row("overshoot max (rad)", [](const auto& m) {
+    if (m.diverged) return std::nan("");
     double o = 0.0;
     for (const auto& e : m.settling_per_event) o = std::max(o, e.overshoot_rad);
     return o;
@@ -302,25 +346,39 @@ std::string comparison_table(const std::vector<ComparedRun>& runs) {
   metric_row("integral |u|^2 dt (N^2 m^2 s)", [](const auto& m) { return m.integral_u2; });
   metric_row("tracking rms joint 1 (rad)", [](const auto& m) { return m.tracking_rms_rad(0); });
   metric_row("tracking rms joint 2 (rad)", [](const auto& m) { return m.tracking_rms_rad(1); });
+  ff_row("tracking rms j1, fault-free (rad)", [](const auto& m) { return m.tracking_rms_rad(0); });
+  ff_row("tracking rms j2, fault-free (rad)", [](const auto& m) { return m.tracking_rms_rad(1); });
+  metric_row("max |theta_dot| (rad/s)", [](const auto& m) { return m.theta_dot_max_abs_rad_s.maxCoeff(); });
   if (!runs.empty()) {
-    const auto& faults = runs.front().metrics.faults;
-    for (std::size_t i = 0; i < faults.size(); ++i)
-      metric_row(fmt::format("recovery {} @ {:g} s (s)", faults[i].kind, faults[i].onset_s),
+    // Fault records from the first run that has them (a diverged run has none).
+    const std::vector<core::sim::FaultRecord>* faults = &runs.front().metrics.faults;
+    for (const auto& r : runs)
+      if (!r.metrics.diverged) {
+        faults = &r.metrics.faults;
+        break;
+      }
+    for (std::size_t i = 0; i < faults->size(); ++i)
+      metric_row(fmt::format("recovery {} @ {:g} s (s)", (*faults)[i].kind, (*faults)[i].onset_s),
                  [i](const auto& m) { return recovery(m, i); });
   }
   if (const ComparedRun* proposed = find_run(runs, kProposed)) {
-    out += std::string(kLabel + kCol * runs.size(), '-') + '\n';
+    rule();
     const auto ratio_row = [&](const std::string& label, double Ratios::*field) {
       std::vector<std::string> cells;
       for (const auto& r : runs)
-        cells.push_back(r.controller == kProposed ? "-"
-                                                  : cell(ratios(r.metrics, proposed->metrics).*field));
+        cells.push_back(r.controller == kProposed ? "-" : cell(ratios(r, *proposed).*field));
       row(label, cells);
     };
-    ratio_row(fmt::format("settling max ratio (x / {})", kProposed), &Ratios::settling_max);
-    ratio_row(fmt::format("settling mean ratio (x / {})", kProposed), &Ratios::settling_mean);
-    ratio_row(fmt::format("effort rms ratio (x / {})", kProposed), &Ratios::effort_rms);
-    ratio_row(fmt::format("integral u^2 ratio (x / {})", kProposed), &Ratios::integral_u2);
+    ratio_row(fmt::format("settling max ratio, faults (x/{})", kProposed), &Ratios::settling_max);
+    ratio_row(fmt::format("settling mean ratio, faults (x/{})", kProposed), &Ratios::settling_mean);
+    ratio_row(fmt::format("settling max ratio, no fault (x/{})", kProposed), &Ratios::settling_max_fault_free);
+    ratio_row(fmt::format("settling mean ratio, no fault (x/{})", kProposed), &Ratios::settling_mean_fault_free);
+    ratio_row(fmt::format("effort rms ratio (x/{})", kProposed), &Ratios::effort_rms);
+    ratio_row(fmt::format("effort ratio int u^2 (x/{})", kProposed), &Ratios::integral_u2);
+  }
+  for (const auto& r : runs) {
+    if (r.metrics.diverged) out += fmt::format("{} diverged (faults on): {}\n", r.controller, r.metrics.diverged_reason);
+    if (r.fault_free.diverged) out += fmt::format("{} diverged (fault-free): {}\n", r.controller, r.fault_free.diverged_reason);
   }
   return out;
 }

@@ -27,7 +27,8 @@ std::string metrics_json(const core::sim::Metrics& m, const RunProvenance& run);
 /// One controller's result for compare.
 struct ComparedRun {
   std::string controller;
-  core::sim::Metrics metrics;
+  core::sim::Metrics metrics;     ///< the scenario as given (faults on)
+  core::sim::Metrics fault_free;  ///< its fault-free variant (core::sim::fault_free_variant)
 };
 
 /// Ratio baseline / proposed; NaN when either is not a positive finite number.

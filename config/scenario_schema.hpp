@@ -45,6 +45,13 @@ struct EnumNames<core::sim::ReferenceConfig::Kind> {
 };
 
 template <>
+struct EnumNames<core::sim::ReferenceConfig::Shaping> {
+  static constexpr std::array<std::pair<core::sim::ReferenceConfig::Shaping, std::string_view>, 2>
+      values{{{core::sim::ReferenceConfig::Shaping::kNone, "none"},
+              {core::sim::ReferenceConfig::Shaping::kMinJerk, "min_jerk"}}};
+};
+
+template <>
 struct EnumNames<core::timebase::AfterWindow> {
   static constexpr std::array<std::pair<core::timebase::AfterWindow, std::string_view>, 2> values{
       {{core::timebase::AfterWindow::kHold, "hold"},
@@ -145,6 +152,9 @@ void describe(V& v, core::sim::ReferenceConfig& s) {
   v.field("kind", s.kind);
   v.field("steps", s.steps);
   v.field("sinusoid", s.sinusoid);
+  v.field("shaping", s.shaping);
+  v.field("max_speed_rad_s", s.max_speed_rad_s);
+  v.field("max_accel_rad_s2", s.max_accel_rad_s2);
 }
 
 template <class V>
@@ -248,6 +258,7 @@ void describe(V& v, core::controller::SmcConfig& s) {
   v.field("phi", s.phi);
   v.field("velocity_cutoff_hz", s.velocity_cutoff_hz);
   v.field("nominal_feedforward", s.nominal_feedforward);
+  v.field("use_observer", s.use_observer);
 }
 
 template <class V>
@@ -257,6 +268,7 @@ void describe(V& v, core::controller::PidConfig& s) {
   v.field("kd", s.kd);
   v.field("velocity_cutoff_hz", s.velocity_cutoff_hz);
   v.field("nominal_feedforward", s.nominal_feedforward);
+  v.field("use_observer", s.use_observer);
 }
 
 template <class V>
@@ -266,6 +278,8 @@ void describe(V& v, core::sim::MetricsConfig& s) {
   v.field("recovery_band_rad", s.recovery_band_rad);
   v.field("transient_s", s.transient_s);
   v.field("pt_error_bound_rad", s.pt_error_bound_rad);
+  v.field("physical_theta_max_rad", s.physical_theta_max_rad);
+  v.field("physical_theta_dot_max_rad_s", s.physical_theta_dot_max_rad_s);
 }
 
 // ---- safety supervisor (core/safety, docs/safety.md) ----

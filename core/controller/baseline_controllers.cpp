@@ -17,8 +17,8 @@ void SmcController::reset(double /*t0_s*/, const Vec2& y0_rad) {
 }
 
 const ControlOutput& SmcController::step(const ControlInput& in, double dt_s) {
-  const Vec2& y = in.y_rad;
-  const Vec2 yd = velocity_.step(y, dt_s);
+  const Vec2 y = config_.use_observer ? Vec2(in.xi_hat.head<2>()) : in.y_rad;
+  const Vec2 yd = config_.use_observer ? Vec2(in.xi_hat.tail<2>()) : velocity_.step(y, dt_s);
   const Vec2 e = y - in.r_rad;
   const Vec2 ed = yd - in.r_dot_rad_s;
   const Vec2 s = ed + config_.lambda * e;
@@ -54,8 +54,8 @@ void PidController::reset(double /*t0_s*/, const Vec2& y0_rad) {
 }
 
 const ControlOutput& PidController::step(const ControlInput& in, double dt_s) {
-  const Vec2& y = in.y_rad;
-  const Vec2 yd = velocity_.step(y, dt_s);
+  const Vec2 y = config_.use_observer ? Vec2(in.xi_hat.head<2>()) : in.y_rad;
+  const Vec2 yd = config_.use_observer ? Vec2(in.xi_hat.tail<2>()) : velocity_.step(y, dt_s);
   const Vec2 e = in.r_rad - y;
   const Vec2 ed = in.r_dot_rad_s - yd;
   // Gains act in acceleration units through the nominal inertia at θ = 0, so one

@@ -58,6 +58,9 @@ struct SmcConfig {
   double phi = 0.5;             ///< boundary layer, rad/s
   double velocity_cutoff_hz = 20.0;
   bool nominal_feedforward = true;
+  /// Fed the observer's ξ̂ = [θ̂; θ̂̇] instead of y and the filtered difference, so a
+  /// comparison isolates the control law (`ptsurg compare --baselines-observer`).
+  bool use_observer = false;
   void validate(const std::string& prefix = "controller.smc") const;
 };
 
@@ -67,6 +70,7 @@ struct PidConfig {
   double kp = 400.0, ki = 400.0, kd = 40.0;  ///< 1/s², 1/s³, 1/s
   double velocity_cutoff_hz = 20.0;
   bool nominal_feedforward = true;  ///< adds K̄(r), the nominal elastic + gravity load
+  bool use_observer = false;  ///< fed ξ̂ of the observer, as SmcConfig::use_observer
   void validate(const std::string& prefix = "controller.pid") const;
 };
 

@@ -86,7 +86,7 @@ void DnnConfig::validate(const std::string& prefix) const {
                         "must be tanh, logistic or linear");
   }
   check::non_negative(prefix + ".init_weight_scale", init_weight_scale);
-  check::positive(prefix + ".gamma", gamma);
+  check::non_negative(prefix + ".gamma", gamma);  // 0: learning off (the ablation of compare)
   check::non_negative(prefix + ".sigma", sigma);
 }
 

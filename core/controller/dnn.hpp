@@ -54,7 +54,7 @@ struct DnnConfig {
   double sigma = 1.0;  ///< σ_ϑ (scalar × I)
 
   /// ≥ 2 layers, sizes in [1, kMaxLayerWidth], #activations = #layers − 1,
-  /// init_weight_scale ≥ 0, gamma > 0, sigma ≥ 0, all finite.
+  /// init_weight_scale ≥ 0, gamma ≥ 0 (0: learning off), sigma ≥ 0, all finite.
   void validate(const std::string& prefix) const;
   static constexpr int kMaxLayerWidth = 4096;
 };

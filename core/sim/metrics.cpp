@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace ptsurg::core::sim {
@@ -63,7 +64,35 @@ double detection_latency(const std::vector<AlarmRecord>& alarms,
   return worst;
 }
 
+/// Every figure a diverged run must not contribute: NaN.
+void blank_figures(Metrics& m) {
+  m.settling_max_s = m.settling_mean_s = kNaN;
+  m.settling_per_event.clear();
+  m.tracking_rms_rad.setConstant(kNaN);
+  m.tracking_max_abs_after_transient_rad.setConstant(kNaN);
+  m.effort_rms.setConstant(kNaN);
+  m.integral_u2 = kNaN;
+  m.observer_state_rms_error = kNaN;
+  m.sensor_fault_rms_error.setConstant(kNaN);
+  m.faults.clear();
+  m.prescribed_time.clear();
+}
+
 }  // namespace
+
+Metrics diverged_metrics(const Scenario& s, std::string reason) {
+  Metrics m;
+  m.scenario = s.name;
+  m.controller = controller::to_string(s.controller);
+  m.dt_s = s.sim.dt_s;
+  m.duration_s = s.sim.duration_s;
+  m.diverged = true;
+  m.diverged_at_s = kNaN;
+  m.diverged_reason = std::move(reason);
+  m.theta_dot_max_abs_rad_s.setConstant(kNaN);
+  blank_figures(m);
+  return m;
+}
 
 Metrics compute_metrics(const Scenario& s, const Trace& trace, std::vector<AlarmRecord> alarms) {
   Metrics m;
@@ -77,7 +106,33 @@ Metrics compute_metrics(const Scenario& s, const Trace& trace, std::vector<Alarm
   const Columns c(trace);
   const double dt = s.sim.dt_s;
   const std::size_t rows = trace.rows();
-  const bool has_observer = s.controller == controller::ControllerKind::kPtftc;
+
+  // Physical range first: a diverged run gets no settling, tracking or effort figures.
+  m.diverged_at_s = kNaN;
+  for (std::size_t r = 0; r < rows && !m.diverged; ++r)
+    for (int j = 0; j < 2; ++j) {
+      const double th = c.at(r, c.th[j]), thd = c.at(r, c.thd[j]);
+      m.theta_dot_max_abs_rad_s(j) = std::max(m.theta_dot_max_abs_rad_s(j), std::abs(thd));
+      const bool theta_out = !(std::abs(th) <= s.metrics.physical_theta_max_rad);
+      const bool rate_out = !(std::abs(thd) <= s.metrics.physical_theta_dot_max_rad_s);
+      if (!theta_out && !rate_out) continue;
+      m.diverged = true;
+      m.diverged_at_s = c.at(r, c.t);
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "%s_%d = %.6g %s at t = %.6g s (metrics.%s = %.6g)",
+                    theta_out ? "theta" : "theta_dot", j + 1, theta_out ? th : thd,
+                    theta_out ? "rad" : "rad/s", m.diverged_at_s,
+                    theta_out ? "physical_theta_max_rad" : "physical_theta_dot_max_rad_s",
+                    theta_out ? s.metrics.physical_theta_max_rad
+                              : s.metrics.physical_theta_dot_max_rad_s);
+      m.diverged_reason = buf;
+      break;
+    }
+  if (m.diverged) {
+    blank_figures(m);
+    return m;
+  }
+  const bool has_observer = s.uses_observer();
 
   // Event boundaries: reference steps after t = 0, and fault onsets. A window
   // (settling, recovery) ends at the next event of either kind.
@@ -107,8 +162,8 @@ Metrics compute_metrics(const Scenario& s, const Trace& trace, std::vector<Alarm
     ev.settled = true;
     double worst = 0.0;
     for (int j = 0; j < 2; ++j) {
-      const double before = s.reference.value(te - 0.5 * dt)(j);
-      const double after = s.reference.value(te)(j);
+      const double before = s.reference.step_value(te - 0.5 * dt)(j);  // targets: a shaped
+      const double after = s.reference.step_value(te)(j);               // move starts at te
       const double band = std::max(s.metrics.settling_fraction * std::abs(after - before),
                                    s.metrics.settling_floor_rad);
       std::size_t last_out = r0;
@@ -229,7 +284,8 @@ Metrics compute_metrics(const Scenario& s, const Trace& trace, std::vector<Alarm
     m.prescribed_time.push_back(p);
   };
   if (has_observer) pt_record(0.0, "start", s.observer.timebase.tp_s);
-  for (double te : events) pt_record(te, "reference_step", has_observer ? s.ptftc.timebase.tp_s : 0.0);
+  for (double te : events) pt_record(te, "reference_step",
+                                     s.controller == controller::ControllerKind::kPtftc ? s.ptftc.timebase.tp_s : 0.0);
   return m;
 }
 

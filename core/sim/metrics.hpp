@@ -56,6 +56,14 @@ struct Metrics {
   std::string controller;
   double dt_s = 0.0, duration_s = 0.0;
   long steps = 0;
+  /// The state left the physical range (metrics.physical_theta_max_rad,
+  /// physical_theta_dot_max_rad_s) or the loop went non-finite. A diverged run's
+  /// settling, tracking and effort figures are NaN (null in JSON): they are not
+  /// averaged with those of a run that stayed in range.
+  bool diverged = false;
+  double diverged_at_s = 0.0;       ///< first step out of range (NaN if not diverged)
+  std::string diverged_reason;      ///< which quantity left which bound
+  Vec2 theta_dot_max_abs_rad_s = Vec2::Zero();  ///< max |θ̇_j| over the run (true state)
   double settling_max_s = 0.0, settling_mean_s = 0.0;
   std::vector<EventSettling> settling_per_event;
   Vec2 tracking_rms_rad = Vec2::Zero();
@@ -74,5 +82,9 @@ struct Metrics {
 /// detection latencies); empty leaves every detection_latency_s NaN.
 Metrics compute_metrics(const Scenario& scenario, const Trace& trace,
                         std::vector<AlarmRecord> alarms = {});
+
+/// The metrics of a run that stopped early (SimulationDiverged): diverged, every
+/// figure NaN, `reason` the simulator's diagnostic.
+Metrics diverged_metrics(const Scenario& scenario, std::string reason);
 
 }  // namespace ptsurg::core::sim

@@ -19,19 +19,67 @@ void Uncertainty::validate(const std::string& prefix) const {
   check::in_range(prefix + ".damping_scale", damping_scale, 0.0, 10.0);
 }
 
-Vec2 ReferenceConfig::value(double t_s) const {
-  if (kind == Kind::kSinusoid) return {sinusoid[0].offset + sinusoid[0].amplitude *
-                                            std::sin(sinusoid[0].freq_rad_s * t_s + sinusoid[0].phase_rad),
-                                        sinusoid[1].offset + sinusoid[1].amplitude *
-                                            std::sin(sinusoid[1].freq_rad_s * t_s + sinusoid[1].phase_rad)};
+namespace {
+constexpr double kMinJerkPeakVelocity = 1.875;                  // max of 30s² − 60s³ + 30s⁴
+constexpr double kMinJerkPeakAcceleration = 5.773502691896258;  // max of 60s − 180s² + 120s³ (10/√3)
+}  // namespace
+
+double ReferenceConfig::transition_s(std::size_t i) const {
+  if (kind != Kind::kSteps || shaping == Shaping::kNone || i == 0 || i >= steps.size()) return 0.0;
+  double t = 0.0;
+  for (int j = 0; j < 2; ++j) {
+    const double d = std::abs(steps[i].value_rad(j) - steps[i - 1].value_rad(j));
+    t = std::max({t, kMinJerkPeakVelocity * d / max_speed_rad_s,
+                  std::sqrt(kMinJerkPeakAcceleration * d / max_accel_rad_s2)});
+  }
+  return t;
+}
+
+Vec2 ReferenceConfig::step_value(double t_s) const {
   Vec2 v = steps.empty() ? Vec2::Zero() : steps.front().value_rad;
   for (const auto& s : steps)
     if (s.t_s <= t_s) v = s.value_rad;
   return v;
 }
 
+namespace {
+
+/// The step whose move is under way at t (index ≥ 1), or 0 if none: with its s ∈ [0, 1).
+std::size_t active_move(const ReferenceConfig& r, double t_s, double& s, double& T) {
+  for (std::size_t i = r.steps.size(); i-- > 1;) {
+    if (r.steps[i].t_s > t_s) continue;
+    T = r.transition_s(i);
+    if (T > 0.0 && t_s < r.steps[i].t_s + T) {
+      s = (t_s - r.steps[i].t_s) / T;
+      return i;
+    }
+    return 0;
+  }
+  return 0;
+}
+
+}  // namespace
+
+Vec2 ReferenceConfig::value(double t_s) const {
+  if (kind == Kind::kSinusoid) return {sinusoid[0].offset + sinusoid[0].amplitude *
+                                            std::sin(sinusoid[0].freq_rad_s * t_s + sinusoid[0].phase_rad),
+                                        sinusoid[1].offset + sinusoid[1].amplitude *
+                                            std::sin(sinusoid[1].freq_rad_s * t_s + sinusoid[1].phase_rad)};
+  double s = 0.0, T = 0.0;
+  if (const std::size_t i = active_move(*this, t_s, s, T)) {
+    const Vec2 d = steps[i].value_rad - steps[i - 1].value_rad;
+    return steps[i - 1].value_rad + d * (s * s * s * (10.0 - 15.0 * s + 6.0 * s * s));
+  }
+  return step_value(t_s);
+}
+
 Vec2 ReferenceConfig::velocity(double t_s) const {
-  if (kind != Kind::kSinusoid) return Vec2::Zero();
+  if (kind != Kind::kSinusoid) {
+    double s = 0.0, T = 0.0;
+    if (const std::size_t i = active_move(*this, t_s, s, T))
+      return (steps[i].value_rad - steps[i - 1].value_rad) * (30.0 * s * s * (1.0 - s) * (1.0 - s) / T);
+    return Vec2::Zero();
+  }
   Vec2 v;
   for (int i = 0; i < 2; ++i) {
     const auto& p = sinusoid[static_cast<std::size_t>(i)];
@@ -41,7 +89,13 @@ Vec2 ReferenceConfig::velocity(double t_s) const {
 }
 
 Vec2 ReferenceConfig::acceleration(double t_s) const {
-  if (kind != Kind::kSinusoid) return Vec2::Zero();
+  if (kind != Kind::kSinusoid) {
+    double s = 0.0, T = 0.0;
+    if (const std::size_t i = active_move(*this, t_s, s, T))
+      return (steps[i].value_rad - steps[i - 1].value_rad) *
+             ((60.0 * s - 180.0 * s * s + 120.0 * s * s * s) / (T * T));
+    return Vec2::Zero();
+  }
   Vec2 a;
   for (int i = 0; i < 2; ++i) {
     const auto& p = sinusoid[static_cast<std::size_t>(i)];
@@ -71,6 +125,17 @@ void ReferenceConfig::validate(const std::string& prefix) const {
       if (i > 0 && !(steps[i].t_s > steps[i - 1].t_s))
         throw ConfigError(k + ".t_s", "steps must be in strictly increasing time order");
     }
+    if (shaping == Shaping::kMinJerk) {
+      check::positive(prefix + ".max_speed_rad_s", max_speed_rad_s);
+      check::positive(prefix + ".max_accel_rad_s2", max_accel_rad_s2);
+      for (std::size_t i = 1; i + 1 < steps.size(); ++i)
+        if (steps[i].t_s + transition_s(i) > steps[i + 1].t_s)
+          throw ConfigError(prefix + ".steps[" + std::to_string(i + 1) + "].t_s",
+                            "the min_jerk move of step " + std::to_string(i) + " lasts " +
+                                std::to_string(transition_s(i)) +
+                                " s and must end before the next step (raise reference.max_speed_rad_s "
+                                "or max_accel_rad_s2, or space the steps)");
+    }
   } else {
     for (std::size_t i = 0; i < 2; ++i) {
       const std::string k = prefix + ".sinusoid[" + std::to_string(i) + "]";
@@ -87,6 +152,8 @@ void MetricsConfig::validate(const std::string& prefix) const {
   check::positive(prefix + ".recovery_band_rad", recovery_band_rad);
   check::non_negative(prefix + ".transient_s", transient_s);
   check::positive(prefix + ".pt_error_bound_rad", pt_error_bound_rad);
+  check::in_range(prefix + ".physical_theta_max_rad", physical_theta_max_rad, 0.01, 4.0 * M_PI);
+  check::positive(prefix + ".physical_theta_dot_max_rad_s", physical_theta_dot_max_rad_s);
 }
 
 model::RobotParams Scenario::plant_params() const {
@@ -96,6 +163,26 @@ model::RobotParams Scenario::plant_params() const {
   p.youngs_modulus_pa *= uncertainty.stiffness_scale;
   for (double& d : p.damping_nms_per_rad) d *= uncertainty.damping_scale;
   return p;
+}
+
+bool Scenario::uses_observer() const {
+  switch (controller) {
+    case controller::ControllerKind::kPtftc: return true;
+    case controller::ControllerKind::kSmc: return smc.use_observer;
+    case controller::ControllerKind::kPid: return pid.use_observer;
+  }
+  return false;
+}
+
+Scenario fault_free_variant(const Scenario& s) {
+  Scenario f = s;
+  for (auto& p : f.channels.actuator_fault_nm) p = channels::Profile{};
+  for (auto& p : f.channels.sensor_fault_rad) p = channels::Profile{};
+  for (channels::Profile2* p2 : {&f.channels.input_delay_s, &f.channels.output_delay_s,
+                                 &f.channels.disturbance_nm})
+    for (auto& p : *p2)
+      if (p.onset_s > 0.0) p = channels::Profile{};
+  return f;
 }
 
 void Scenario::validate() const {

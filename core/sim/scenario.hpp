@@ -38,14 +38,34 @@ struct ReferenceStep {
 };
 
 /// r(t): piecewise-constant steps, or per-joint sinusoids offset + a·sin(ω t + φ).
+///
+/// Shaping (steps only), as a master console would send a commanded move:
+///   none      the steps as printed (r jumps at t_i; ṙ = r̈ = 0)
+///   min_jerk  each step i ≥ 1 becomes a minimum-jerk move from the previous target
+///             r_{i−1} to r_i over T_i starting at t_i, s = (t − t_i)/T_i ∈ [0, 1]:
+///               r = r_{i−1} + Δ(10s³ − 15s⁴ + 6s⁵),  ṙ = Δ/T (30s² − 60s³ + 30s⁴),
+///               r̈ = Δ/T² (60s − 180s² + 120s³),   Δ = r_i − r_{i−1}
+///             with one T_i for both joints (a coordinated move), the shortest that
+///             keeps |ṙ_j| ≤ max_speed_rad_s and |r̈_j| ≤ max_accel_rad_s2:
+///               T_i = max_j max(1.875 |Δ_j| / v_max, sqrt(5.7735 |Δ_j| / a_max))
+///             (1.875 and 10/√3 are the peak velocity and acceleration of the unit move).
+///             A move must end before the next step starts (validate()).
 struct ReferenceConfig {
   enum class Kind { kSteps, kSinusoid };
+  enum class Shaping { kNone, kMinJerk };
   Kind kind = Kind::kSteps;
   std::vector<ReferenceStep> steps{};     ///< sorted by t_s, first at t = 0
   channels::Profile2 sinusoid{};          ///< onset/until ignored
+  Shaping shaping = Shaping::kNone;
+  double max_speed_rad_s = 1.0;           ///< min_jerk: peak joint rate of a move
+  double max_accel_rad_s2 = 10.0;         ///< min_jerk: peak joint acceleration of a move
 
+  /// Duration T_i of step i's move (0 without shaping or for i = 0).
+  double transition_s(std::size_t i) const;
+  /// The target: the unshaped step value at t (= value() without shaping).
+  Vec2 step_value(double t_s) const;
   Vec2 value(double t_s) const;
-  Vec2 velocity(double t_s) const;        ///< 0 for steps (events instead)
+  Vec2 velocity(double t_s) const;        ///< 0 for unshaped steps (events instead)
   Vec2 acceleration(double t_s) const;
   /// Times after t = 0 where r jumps (the reference-step events of the metrics).
   std::vector<double> event_times() const;
@@ -58,6 +78,11 @@ struct MetricsConfig {
   double recovery_band_rad = 0.02;   ///< |θ − r| band defining recovery from a fault
   double transient_s = 1.0;          ///< excluded after each event for max_abs_after_transient
   double pt_error_bound_rad = 0.02;  ///< bound on ‖e_y‖, ‖ẑ‖ checked at t0 + T_p
+  /// The physical range of the state: a run with |θ_j| > physical_theta_max_rad or
+  /// |θ̇_j| > physical_theta_dot_max_rad_s at any step is flagged as diverged and
+  /// left out of the settling, tracking and effort figures (docs/control-design.md §6).
+  double physical_theta_max_rad = M_PI;
+  double physical_theta_dot_max_rad_s = 1000.0;
   void validate(const std::string& prefix = "metrics") const;
 };
 
@@ -81,7 +106,15 @@ struct Scenario {
 
   /// The true plant: robot with the uncertainty applied.
   model::RobotParams plant_params() const;
+  /// The observer runs: ptftc, or a baseline with use_observer.
+  bool uses_observer() const;
   void validate() const;  ///< throws ConfigError(dotted key, reason)
 };
+
+/// The fault-free variant of a scenario (`ptsurg compare`): the same scenario with
+/// the actuator and sensor faults removed and every delay or disturbance profile
+/// that starts after t = 0 (the events the metrics book as faults) removed too.
+/// Profiles active from t = 0 (the nominal delays, a standing disturbance) stay.
+Scenario fault_free_variant(const Scenario& scenario);
 
 }  // namespace ptsurg::core::sim

@@ -75,7 +75,7 @@ SimResult simulate(const Scenario& s) {
   s.validate();
   const double dt = s.sim.dt_s;
   const long n = std::lround(s.sim.duration_s / dt);
-  const bool use_observer = s.controller == controller::ControllerKind::kPtftc;
+  const bool use_observer = s.uses_observer();
 
   Plant plant(s.plant_params(), s.sim.plant_substeps);
   plant.reset(s.initial_theta_rad, s.initial_theta_dot_rad_s);
@@ -84,7 +84,7 @@ SimResult simulate(const Scenario& s) {
   observer::PtObserver obs(s.observer, s.robot);
   auto ctrl = make_controller(s);
   std::optional<safety::Supervisor> supervisor;
-  if (use_observer && s.safety.enabled) supervisor.emplace(s.safety, supervisor_setup(s));
+  if (s.controller == controller::ControllerKind::kPtftc && s.safety.enabled) supervisor.emplace(s.safety, supervisor_setup(s));
   std::vector<AlarmRecord> alarms;
 
   Trace trace(trace_columns());

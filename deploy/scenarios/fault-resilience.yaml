@@ -43,6 +43,9 @@ reference:
   sinusoid:
     - {onset_s: 0.0, until_s: .inf, offset: 0.0, amplitude: 0.0, freq_rad_s: 0.0, phase_rad: 0.0}
     - {onset_s: 0.0, until_s: .inf, offset: 0.0, amplitude: 0.0, freq_rad_s: 0.0, phase_rad: 0.0}
+  shaping: none                           # paper: the steps as printed (min_jerk: a console move, docs/control-design.md §6)
+  max_speed_rad_s: 1.0                    # chosen: unused with shaping none
+  max_accel_rad_s2: 10.0                  # chosen: unused with shaping none
 
 # Channels of eq. (9): p(t) = offset + amplitude*sin(freq*t + phase) for onset <= t < until.
 channels:
@@ -157,12 +160,14 @@ controller:
     phi: 2.0              # chosen: idem
     velocity_cutoff_hz: 20.0  # chosen
     nominal_feedforward: true # chosen: same nominal load as ptftc
+    use_observer: false       # chosen: fed y (compare --baselines-observer feeds the observer's estimate)
   pid:                    # baseline: PID, inertia-scaled, filtered derivative, anti-windup
     kp: 900.0             # chosen: best fault-free step (docs/control-design.md)
     ki: 1000.0            # chosen: idem
     kd: 80.0              # chosen: idem
     velocity_cutoff_hz: 20.0  # chosen
     nominal_feedforward: true # chosen: same nominal load as ptftc
+    use_observer: false       # chosen: fed y (compare --baselines-observer feeds the observer's estimate)
 
 metrics:
   settling_fraction: 0.02     # chosen: 2 % band
@@ -170,6 +175,8 @@ metrics:
   recovery_band_rad: 0.02     # chosen: ≈ 3 mm at the tip (docs/parameters.md)
   transient_s: 1.0            # chosen
   pt_error_bound_rad: 0.02    # chosen
+  physical_theta_max_rad: 3.141592653589793  # chosen: a segment bent beyond pi is out of range: the run is diverged
+  physical_theta_dot_max_rad_s: 1000.0       # chosen: far above any stable run here (docs/control-design.md §6)
 
 # Safety supervisor (core/safety, docs/safety.md): every detector's threshold, persistence
 # and clearing hysteresis. Priorities and kinds are fixed in code, not here.

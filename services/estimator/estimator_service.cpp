@@ -12,7 +12,7 @@ using core::Vec4;
 
 void EstimatorService::configure() {
   const auto& s = scenario();
-  use_observer_ = s.controller == core::controller::ControllerKind::kPtftc;
+  use_observer_ = s.uses_observer();  // ptftc, or a baseline fed the observer
   observer_applied_ = s.observer.input == core::observer::ObserverInputSource::kApplied;
   if (use_observer_) observer_ = std::make_unique<core::observer::PtObserver>(s.observer, s.robot);
   timing_ = loop_timing(s, options().qos_margin_s);

@@ -84,7 +84,7 @@ void preflight(const core::sim::Scenario& s, const std::string& file) {
     core::sim::Plant plant(s.plant_params(), s.sim.plant_substeps);
     core::channels::ActuatorChannel actuator(s.channels, s.sim.dt_s);
     core::channels::SensorChannel sensor(s.channels, s.sim.dt_s, s.initial_theta_rad);
-    if (s.controller == core::controller::ControllerKind::kPtftc) core::observer::PtObserver obs(s.observer, s.robot);
+    if (s.uses_observer()) core::observer::PtObserver obs(s.observer, s.robot);
     (void)core::sim::make_controller(s);
   } catch (const core::ConfigError& e) {
     std::string reason = e.what();
