@@ -48,15 +48,22 @@ TEST_CASE("step: the proposed controller settles within 0.5 s of the steps at 10
   }
 }
 
-TEST_CASE("step: at least 5x faster than the SMC baseline, with lower control effort") {
-  const sim::Metrics& p = run("step.yaml", controller::ControllerKind::kPtftc).metrics;
-  const sim::Metrics& smc = run("step.yaml", controller::ControllerKind::kSmc).metrics;
-  INFO("settling ptftc " << p.settling_max_s << " s, smc " << smc.settling_max_s << " s");
-  CHECK(smc.settling_max_s >= 5.0 * p.settling_max_s);
-  INFO("∫u² ptftc " << p.integral_u2 << ", smc " << smc.integral_u2);
-  CHECK(p.integral_u2 < smc.integral_u2);
-  CHECK(p.effort_rms(0) < smc.effort_rms(0));
-  CHECK(p.effort_rms(1) < smc.effort_rms(1));
+TEST_CASE("step: fault-free, every controller settles after both steps within 1 s") {
+  // Issue 9, finding 3: the settling ratio under faults comes from the sensor fault the
+  // observer-less baselines are fed, not from the control law; without the faults all
+  // three settle (docs/control-design.md §6 has the figures).
+  for (auto kind : {controller::ControllerKind::kPtftc, controller::ControllerKind::kSmc,
+                    controller::ControllerKind::kPid}) {
+    const sim::SimResult r = sim::simulate(sim::fault_free_variant(load("step.yaml", kind)));
+    INFO(r.metrics.controller);
+    CHECK_FALSE(r.metrics.diverged);
+    for (double t : {10.0, 20.0}) {
+      const auto& e = event_at(r.metrics, t);
+      INFO("step at " << t << " s settles in " << e.settling_time_s << " s");
+      CHECK(e.settled);
+      CHECK(e.settling_time_s < 1.0);
+    }
+  }
 }
 
 TEST_CASE("step: the baselines, fed the faulty measurement, do not settle under the sensor fault") {
@@ -100,12 +107,22 @@ TEST_CASE("fault-resilience: the closed loop recovers from the actuator fault at
   // The linearised observer gives f̂_a/f_a = 1.00 ∠ −0.14 rad at 3 rad/s (docs/control-design.md
   // §1.2): an error of 0.14 × the 3 rad/s part (RMS 0.074 of f_a's 0.22 N·m), 4.7 % RMS; 2× margin.
   CHECK(std::sqrt(sum_dfa / sum_fa) < 0.10);
-  // Both baselines, tuned for the fault-free step, lose stability under eq. (88)'s delay.
-  for (auto kind : {controller::ControllerKind::kSmc, controller::ControllerKind::kPid}) {
-    const sim::Metrics& m = run("fault-resilience.yaml", kind).metrics;
-    INFO(m.controller << " tracking RMS " << m.tracking_rms_rad.transpose());
-    CHECK(m.tracking_rms_rad.maxCoeff() > 10.0 * r.metrics.tracking_rms_rad.maxCoeff());
-  }
+}
+
+TEST_CASE("every scenario: the baselines tuned for it stay in the physical range, faults on and off") {
+  // Issue 9, finding 4: gains reused from another scenario went unstable under
+  // fault-resilience's delay; each file now carries gains `ptsurg tune` found for it.
+  for (const char* name : {"step.yaml", "sinusoid.yaml", "fault-resilience.yaml", "realistic.yaml"})
+    for (auto kind : {controller::ControllerKind::kSmc, controller::ControllerKind::kPid}) {
+      const sim::Scenario s = load(name, kind);
+      for (const sim::Scenario& v : {s, sim::fault_free_variant(s)}) {
+        INFO(name << " / " << controller::to_string(kind));
+        const sim::Metrics m = sim::simulate(v).metrics;
+        INFO(m.diverged_reason);
+        CHECK_FALSE(m.diverged);
+        CHECK(m.tracking_rms_rad.maxCoeff() < 0.1);
+      }
+    }
 }
 
 TEST_CASE("no value in any trace is non-finite, for every scenario and controller") {
