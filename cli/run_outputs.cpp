@@ -1,6 +1,7 @@
 #include "cli/run_outputs.hpp"
 
 #include "cli/json_writer.hpp"
+#include "core/sim/tuning.hpp"
 
 #include <fmt/format.h>
 
@@ -348,6 +349,9 @@ std::string comparison_table(const std::vector<ComparedRun>& runs) {
   metric_row("tracking rms joint 2 (rad)", [](const auto& m) { return m.tracking_rms_rad(1); });
   ff_row("tracking rms j1, fault-free (rad)", [](const auto& m) { return m.tracking_rms_rad(0); });
   ff_row("tracking rms j2, fault-free (rad)", [](const auto& m) { return m.tracking_rms_rad(1); });
+  metric_row("objective J of ptsurg tune", [](const auto& m) {
+    return core::sim::objective_of(m, core::sim::TuneOptions{});
+  });
   metric_row("max |theta_dot| (rad/s)", [](const auto& m) { return m.theta_dot_max_abs_rad_s.maxCoeff(); });
   if (!runs.empty()) {
     // Fault records from the first run that has them (a diverged run has none).

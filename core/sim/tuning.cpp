@@ -55,6 +55,15 @@ void set_gain(Scenario& s, ControllerKind kind, std::size_t i, double value) {
   gain_ref(s, kind, i) = value;
 }
 
+double objective_of(const Metrics& m, const TuneOptions& o) {
+  if (m.diverged)
+    return std::isnan(m.diverged_at_s) || m.duration_s <= 0.0
+               ? 2.0 * o.divergence_penalty
+               : o.divergence_penalty * (2.0 - std::clamp(m.diverged_at_s / m.duration_s, 0.0, 1.0));
+  const double t = static_cast<double>(m.steps) * m.dt_s;
+  return m.tracking_rms_rad.squaredNorm() * t + o.effort_weight * m.integral_u2;
+}
+
 Objective evaluate_objective(const Scenario& scenario, const TuneOptions& o) {
   Scenario s = scenario;
   s.controller = o.kind;
@@ -67,13 +76,13 @@ Objective evaluate_objective(const Scenario& scenario, const TuneOptions& o) {
       j.diverged = true;
       j.diverged_reason = m.diverged_reason;
       j.ise = j.integral_u2 = std::numeric_limits<double>::quiet_NaN();
-      j.j = o.divergence_penalty * (2.0 - std::clamp(m.diverged_at_s / s.sim.duration_s, 0.0, 1.0));
+      j.j = objective_of(m, o);
       return j;
     }
     const double t = static_cast<double>(m.steps) * s.sim.dt_s;
     j.ise = m.tracking_rms_rad.squaredNorm() * t;
     j.integral_u2 = m.integral_u2;
-    j.j = j.ise + o.effort_weight * j.integral_u2;
+    j.j = objective_of(m, o);
   } catch (const SimulationDiverged& e) {
     j.diverged = true;
     j.diverged_reason = e.what();

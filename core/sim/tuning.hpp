@@ -18,6 +18,7 @@
 // after `budget` simulations (the start counts as one) or when s < min_log_step.
 // Deterministic: the same scenario and options give the same gains.
 
+#include "core/sim/metrics.hpp"
 #include "core/sim/scenario.hpp"
 
 #include <string>
@@ -56,6 +57,10 @@ struct Objective {
   bool diverged = false;
   std::string diverged_reason;
 };
+
+/// J of a finished run's metrics (the same formula; `ptsurg compare` prints it for
+/// every controller, ptftc included, so the tuned baselines are scored as ptftc is).
+double objective_of(const Metrics& metrics, const TuneOptions& options);
 
 /// Runs `scenario` with options.kind and scores it.
 Objective evaluate_objective(const Scenario& scenario, const TuneOptions& options);

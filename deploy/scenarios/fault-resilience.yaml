@@ -154,17 +154,17 @@ controller:
       fll_gain: 2.0           # chosen: normalised FLL gain; 5 did not settle (docs/parameters.md)
       derivative_cutoff_rad_s: 10.0  # chosen: the correction passes the 59 rad/s mode with gain 0.12 (0.50 with 50 rad/s; docs/control-design.md §2, choice 7)
       amplitude_floor_nm_s: 0.05     # chosen: FLL adapts slower below ≈ 0.05 N·m/s of oscillating f_a_hat rate
-  smc:                    # baseline: boundary-layer sliding mode (stands in for [38])
-    lambda: 40.0          # chosen: best fault-free step (docs/control-design.md)
-    eta: 200.0            # chosen: idem
-    phi: 2.0              # chosen: idem
+  smc:                      # gains: ptsurg tune deploy/scenarios/fault-resilience.yaml --controller smc --budget 40 --effort-weight 1e-05 (J 1569.12 -> 0.11914, docs/control-design.md §6)
+    lambda: 16.8179       # ptsurg tune (above)
+    eta: 50               # ptsurg tune (above)
+    phi: 4                # ptsurg tune (above)
     velocity_cutoff_hz: 20.0  # chosen
     nominal_feedforward: true # chosen: same nominal load as ptftc
     use_observer: false       # chosen: fed y (compare --baselines-observer feeds the observer's estimate)
-  pid:                    # baseline: PID, inertia-scaled, filtered derivative, anti-windup
-    kp: 900.0             # chosen: best fault-free step (docs/control-design.md)
-    ki: 1000.0            # chosen: idem
-    kd: 80.0              # chosen: idem
+  pid:                      # gains: ptsurg tune deploy/scenarios/fault-resilience.yaml --controller pid --budget 40 --effort-weight 1e-05 (J 1578.46 -> 0.0678367, docs/control-design.md §6)
+    kp: 225               # ptsurg tune (above)
+    ki: 1000              # ptsurg tune (above)
+    kd: 20                # ptsurg tune (above)
     velocity_cutoff_hz: 20.0  # chosen
     nominal_feedforward: true # chosen: same nominal load as ptftc
     use_observer: false       # chosen: fed y (compare --baselines-observer feeds the observer's estimate)

@@ -159,17 +159,17 @@ controller:
       fll_gain: 2.0           # chosen
       derivative_cutoff_rad_s: 10.0  # chosen
       amplitude_floor_nm_s: 0.05     # chosen
-  smc:                    # baseline: boundary-layer sliding mode (stands in for [38])
-    lambda: 40.0          # chosen: best fault-free step (docs/control-design.md)
-    eta: 200.0            # chosen: idem
-    phi: 2.0              # chosen: idem
+  smc:                      # gains: ptsurg tune deploy/scenarios/realistic.yaml --controller smc --budget 40 --effort-weight 1e-05 (J 0.00340395 -> 0.00323888, docs/control-design.md §6)
+    lambda: 20            # ptsurg tune (above)
+    eta: 218.102          # ptsurg tune (above)
+    phi: 2.18102          # ptsurg tune (above)
     velocity_cutoff_hz: 20.0  # chosen
     nominal_feedforward: true # chosen: same nominal load as ptftc
     use_observer: false       # chosen: fed y (compare --baselines-observer feeds the observer's estimate)
-  pid:                    # baseline: PID, inertia-scaled, filtered derivative, anti-windup
-    kp: 900.0             # chosen: best fault-free step (docs/control-design.md)
-    ki: 1000.0            # chosen: idem
-    kd: 80.0              # chosen: idem
+  pid:                      # gains: ptsurg tune deploy/scenarios/realistic.yaml --controller pid --budget 40 --effort-weight 1e-05 (J 0.00238716 -> 0.00236362, docs/control-design.md §6)
+    kp: 636.396           # ptsurg tune (above)
+    ki: 1189.21           # ptsurg tune (above)
+    kd: 80                # ptsurg tune (above)
     velocity_cutoff_hz: 20.0  # chosen
     nominal_feedforward: true # chosen: same nominal load as ptftc
     use_observer: false       # chosen: fed y (compare --baselines-observer feeds the observer's estimate)

@@ -155,17 +155,17 @@ controller:
       fll_gain: 2.0           # chosen
       derivative_cutoff_rad_s: 10.0  # chosen
       amplitude_floor_nm_s: 0.05     # chosen
-  smc:                    # baseline: boundary-layer sliding mode (stands in for [38])
-    lambda: 40.0          # chosen: best fault-free step (docs/control-design.md)
-    eta: 200.0            # chosen: idem
-    phi: 2.0              # chosen: idem
+  smc:                      # gains: ptsurg tune deploy/scenarios/step.yaml --controller smc --budget 40 --effort-weight 1e-05 (J 0.114227 -> 0.0734088, docs/control-design.md §6)
+    lambda: 80            # ptsurg tune (above)
+    eta: 400              # ptsurg tune (above)
+    phi: 100              # ptsurg tune (above)
     velocity_cutoff_hz: 20.0  # chosen
     nominal_feedforward: true # chosen: same nominal load as ptftc
     use_observer: false       # chosen: fed y (compare --baselines-observer feeds the observer's estimate)
-  pid:                    # baseline: PID, inertia-scaled, filtered derivative, anti-windup
-    kp: 900.0             # chosen: best fault-free step (docs/control-design.md)
-    ki: 1000.0            # chosen: idem
-    kd: 80.0              # chosen: idem
+  pid:                      # gains: ptsurg tune deploy/scenarios/step.yaml --controller pid --budget 40 --effort-weight 1e-05 (J 0.0810127 -> 0.0725893, docs/control-design.md §6)
+    kp: 267.572           # ptsurg tune (above)
+    ki: 210.224           # ptsurg tune (above)
+    kd: 56.5685           # ptsurg tune (above)
     velocity_cutoff_hz: 20.0  # chosen
     nominal_feedforward: true # chosen: same nominal load as ptftc
     use_observer: false       # chosen: fed y (compare --baselines-observer feeds the observer's estimate)
