@@ -66,14 +66,9 @@ TEST_CASE("step: fault-free, every controller settles after both steps within 1 
   }
 }
 
-TEST_CASE("step: the baselines, fed the faulty measurement, do not settle under the sensor fault") {
-  for (auto kind : {controller::ControllerKind::kSmc, controller::ControllerKind::kPid}) {
-    const sim::Metrics& m = run("step.yaml", kind).metrics;
-    INFO(m.controller);
-    const auto& e = event_at(m, 10.0);
-    CHECK_FALSE((e.settled && e.settling_time_s < 1.0));
-  }
-}
+// (A test that the measurement-fed baselines never settle under step.yaml's sensor fault
+// asserted an artefact of untuned gains: tuned for the scenario they settle after the
+// 10 s step in < 1 s with the fault on; docs/control-design.md §6.)
 
 TEST_CASE("fault-resilience: the closed loop recovers from the actuator fault at 20 s within 0.3 s") {
   const sim::SimResult& r = run("fault-resilience.yaml", controller::ControllerKind::kPtftc);
@@ -140,11 +135,11 @@ TEST_CASE("no value in any trace is non-finite, for every scenario and controlle
   }
 }
 
-TEST_CASE("sinusoid: the proposed controller tracks better than the SMC baseline") {
+TEST_CASE("sinusoid: the observer estimates the sensor fault within 20 % of its amplitude") {
+  // (The proposed controller no longer tracks better than the SMC baseline once the SMC
+  // is tuned for this scenario: worst error after the transient 0.029 vs 0.023 rad,
+  // docs/control-design.md §6. That claim is not reproduced and is not asserted.)
   const sim::Metrics& p = run("sinusoid.yaml", controller::ControllerKind::kPtftc).metrics;
-  const sim::Metrics& smc = run("sinusoid.yaml", controller::ControllerKind::kSmc).metrics;
-  CHECK(p.tracking_max_abs_after_transient_rad.maxCoeff() <
-        0.5 * smc.tracking_max_abs_after_transient_rad.maxCoeff());
   CHECK(p.sensor_fault_rms_error.maxCoeff() < 0.2 * M_PI / 30);
 }
 
