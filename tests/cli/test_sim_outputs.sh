@@ -153,7 +153,7 @@ CMP="$TMP/compare"
 "$PTSURG" compare "$SCENARIO" --set sim.duration_s=1 --set "$FAULT" --out "$CMP" >"$TMP/stdout" 2>"$TMP/stderr"
 rc=$?
 [ "$rc" -eq 0 ] || fail compare "exit code $rc: $(cat "$TMP/stderr")"
-for c in ptftc smc pid; do
+for c in ptftc ptftc-nolearn smc pid; do
   [ -s "$CMP/$c/trace.csv" ] && [ -s "$CMP/$c/metrics.json" ] || fail compare "$c outputs missing"
   if command -v gnuplot >/dev/null; then png_ok "$CMP/$c/tracking.png" || fail compare "$c/tracking.png"; fi
 done
@@ -161,17 +161,20 @@ python3 - "$CMP" <<'EOF' || fail compare "comparison.json checks failed"
 import json, sys
 d = sys.argv[1]
 c = json.load(open(f"{d}/comparison.json"))
-ok = c.get("controllers") == ["ptftc", "smc", "pid"]
-for name in ("ptftc", "smc", "pid"):
+ok = c.get("controllers") == ["ptftc", "ptftc-nolearn", "smc", "pid"]
+for name in ("ptftc", "ptftc-nolearn", "smc", "pid"):
     m = json.load(open(f"{d}/{name}/metrics.json"))
     ok = ok and m["controller"] == name and name in c["summary"]
     ok = ok and c["summary"][name]["settling_time_max_s"] == m["settling_time_s"]["max"]
+    f = json.load(open(f"{d}/{name}/fault_free_metrics.json"))
+    ok = ok and c["summary"][name]["fault_free"]["settling_time_max_s"] == f["settling_time_s"]["max"]
 for name in ("smc", "pid"):
     r = c["ratios_vs_proposed"][name]
-    ok = ok and all(k in r for k in ("settling_time_max", "settling_time_mean", "effort_rms", "integral_u2"))
+    ok = ok and all(k in r for k in ("settling_time_max", "settling_time_mean", "settling_time_max_fault_free",
+                                     "settling_time_mean_fault_free", "effort_rms", "integral_u2"))
 sys.exit(0 if ok else 1)
 EOF
-for word in "settling time max" "effort rms" "integral" "recovery" "tracking rms" "ratio" ptftc smc pid; do
+for word in "settling max, faults on" "settling max, fault-free" "effort rms" "integral" "recovery" "tracking rms" "ratio" ptftc smc pid; do
   grep -q "$word" "$TMP/stdout" || fail compare "table lacks '$word'"
 done
 

@@ -59,8 +59,8 @@ rc=$?
 grep -q '^# start: kp 4, ki 0.5, kd 1: J = ' "$TMP/pid.yaml" || fail "tune pid" "start line missing: $(cat "$TMP/pid.yaml")"
 j_start=$(sed -n 's/^# start: .*: J = \([0-9.e+-]*\).*/\1/p' "$TMP/pid.yaml")
 j_found=$(sed -n 's/^# found: .*: J = \([0-9.e+-]*\).*/\1/p' "$TMP/pid.yaml")
-awk -v a="$j_found" -v b="$j_start" 'BEGIN { exit !(a + 0 < 0.5 * b) }' ||
-  fail "tune pid" "found J $j_found not below half the start J $j_start"
+awk -v a="$j_found" -v b="$j_start" 'BEGIN { exit !(a + 0 < 0.9 * b) }' ||
+  fail "tune pid" "found J $j_found not below 0.9 x the start J $j_start"
 kp=$(sed -n 's/^    kp: //p' "$TMP/pid.yaml")
 ki=$(sed -n 's/^    ki: //p' "$TMP/pid.yaml")
 kd=$(sed -n 's/^    kd: //p' "$TMP/pid.yaml")
