@@ -59,7 +59,7 @@ struct DnnConfig {
   double rho_leak = 1.0;  ///< κ_ρ: the leak of (79) is −(σ_ϑ + κ_ρ ρ)ϑ̂ (paper: κ_ρ = 1)
 
   /// ≥ 2 layers, sizes in [1, kMaxLayerWidth], #activations = #layers − 1,
-  /// init_weight_scale ≥ 0, gamma ≥ 0, sigma ≥ 0, rho_leak ≥ 0, all finite.
+  /// init_weight_scale ≥ 0, gamma ≥ 0 (0: learning off), sigma ≥ 0, rho_leak ≥ 0, all finite.
   void validate(const std::string& prefix) const;
   static constexpr int kMaxLayerWidth = 4096;
 };
