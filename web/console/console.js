@@ -324,7 +324,12 @@ window.ptsurgConsole = {
   points: 0,
   states: 0,
   trackRows: () => (plots ? plots.track.g.numRows() : 0),
-  lastTheta1: () => (plots && plots.track.g.numRows() ? plots.track.g.getValue(plots.track.g.numRows() - 1, 1) : null),
+  lastTheta1: () => {  // the newest θ1 drawn (a row may lack GroundTruth: null)
+    if (!plots) return null;
+    const g = plots.track.g;
+    for (let i = g.numRows() - 1; i >= 0; --i) if (g.getValue(i, 1) !== null) return g.getValue(i, 1);
+    return null;
+  },
 };
 function connect() {
   const es = new EventSource("/api/events");
