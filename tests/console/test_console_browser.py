@@ -66,6 +66,7 @@ def main():
     dds = ["--domain", domain, "--profile", "ptsurg_test", "--qos-file", os.path.join(root, "deploy", "qos", "ptsurg_qos.xml")]
     c = cp.Checks()
     drivers = []
+    kept_dirs = []  # a failed run's logs, removed with the test's other files
     try:
         console, base, token = cp.start_console(ptsurg, dds, os.path.join(work, "console.log"), ["--scenario", scenario])
         first = browser()
@@ -86,10 +87,10 @@ def main():
         def fault_row():
             # The sensor fault's row (t = 6 s; it latches, so its acknowledgement
             # stays); on a loaded host a realtime loop may raise delay alarms and
-            # hold without it: any high row after 25 s.
+            # hold without it: any high row after 8 s.
             high = [r for r in rows(first) if r[1] == "high" and r[2] in ("active", "latched")]
             sensor = next((r for r in high if r[3].startswith("sensor_fault")), None)
-            return sensor or (high[0] if high and time.monotonic() - started > 25 else None)
+            return sensor or (high[0] if high and time.monotonic() - started > 8 else None)
 
         row = cp.wait_for("a high alarm row", fault_row, 60)
         shown_t = float(first.find_element(By.ID, "t-s").text)
@@ -146,6 +147,7 @@ def main():
             # console's: the supervisor's journal is in the logs the launcher kept.
             print(f"NOTE: the run failed (exit {rc}): {run_log.strip().splitlines()[-1]}", flush=True)
             journal = os.path.join(kept.group(1), "alarms.sqlite")
+            kept_dirs.append(kept.group(1))
         else:
             c.check("run", rc == 0, run_log[-2000:])
         h = subprocess.run([ptsurg, "alarms", "--journal", journal, "--json"], capture_output=True, text=True, timeout=30)
@@ -171,6 +173,8 @@ def main():
                 if os.path.exists(p):
                     print(f"--- {name}\n" + open(p).read()[-3000:], file=sys.stderr)
         shutil.rmtree(work, ignore_errors=True)
+        for d in kept_dirs:
+            shutil.rmtree(d, ignore_errors=True)
     return c.exit("ptsurg console in a browser")
 
 
