@@ -60,7 +60,7 @@ TEST_CASE("sim hold: lost commands hold the plant on the deadline, then the supe
 
 }
 
-TEST_CASE("sim hold: without a supervisor the deadline hold lasts to the end; no loss, no hold", "[loop][sim]") {
+TEST_CASE("sim hold: without a supervisor the deadline hold lasts to the end, and no loss means no hold", "[loop][sim]") {
   const sim::SimResult r = run({"sim.command_loss_s=[10,10.01]", "safety.enabled=false"});
   REQUIRE(r.metrics.holds.size() == 1);
   CHECK(r.metrics.holds[0].mode == "hold_command_deadline");
