@@ -355,7 +355,10 @@ const std::vector<Grant>& grants() {
        {kAlarm, kSafety, kHeartbeat},
        {kTapMeasurement, kTapEstimate, kTapActuator, kTapTruth, kReference, kFault, kAck, kSafety, kHeartbeat}},
       {"launcher", {kHeartbeat}, {kTapMeasurement, kTapEstimate, kTapActuator, kTapTruth, kHeartbeat}},
-      {"console", {kAck, kReference}, {kAlarm, kSafety, kHeartbeat}},
+      // The console also reads the four taps: the browser console's live plots (docs/console.md).
+      {"console",
+       {kAck, kReference},
+       {kAlarm, kSafety, kHeartbeat, kTapMeasurement, kTapEstimate, kTapActuator, kTapTruth}},
       {"drill", {kFault}, {kTruth, kTapTruth, kAlarm, kHeartbeat}},
   };
   return table;

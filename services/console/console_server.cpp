@@ -324,10 +324,21 @@ CLI::App* add_web_console_subcommand(CLI::App& app, WebConsoleOptions& o) {
   c->add_option("--qos-file", o.transport.qos_file, "Fast DDS XML profiles (default deploy/qos/ptsurg_qos.xml)")
       ->type_name("FILE");
   c->add_option("--peer", o.transport.peers, "IPv4 address of another host to discover (repeatable; ptsurg_udp)");
+  c->add_option("--security", o.security,
+                "DDS-Security keystore of the run (the console's identity; `ptsurg run` prints the one it made), "
+                "or off (default: $PTSURG_SECURITY; one is required)")
+      ->type_name("DIR|off");
   return c;
 }
 
-int run_web_console(const WebConsoleOptions& o) {
+int run_web_console(WebConsoleOptions o) {
+  const auto choice = security::resolve_choice(o.security);
+  if (!choice) throw std::invalid_argument("console: " + security::no_choice_message());
+  if (choice->off)
+    std::fprintf(stderr, "ptsurg: warning: DDS-Security OFF (%s off): this console joins the domain open\n",
+                 choice->source.c_str());
+  else
+    o.transport.security = security::load_credentials(choice->dir, "console");  // SecurityError: exit 2
   const Endpoint endpoint = parse_listen(o.listen, o.insecure);
   const std::string web_dir = find_web_dir(o.web_dir);
   if (!fs::is_regular_file(fs::path(o.dygraphs_dir) / "dygraph.min.js"))

@@ -48,6 +48,7 @@ struct WebConsoleOptions {
   double duration_s = 0.0;                ///< stop after this long (0: until SIGINT/SIGTERM)
   double timeout_s = 5.0;                 ///< longest wait for the supervisor's answer to an action
   TransportOptions transport{};
+  std::string security;  ///< --security DIR|off; empty: $PTSURG_SECURITY (one is required)
 };
 
 /// Adds the `console` subcommand.
@@ -55,6 +56,6 @@ CLI::App* add_web_console_subcommand(CLI::App& app, WebConsoleOptions& o);
 
 /// Runs it; returns the exit code. Throws std::invalid_argument for bad options
 /// (exit 2 by the caller).
-int run_web_console(const WebConsoleOptions& o);
+int run_web_console(WebConsoleOptions o);
 
 }  // namespace ptsurg::services::console

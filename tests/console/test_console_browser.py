@@ -62,6 +62,11 @@ def main():
     ptsurg, root, domain, out_dir = sys.argv[1:5]
     os.makedirs(out_dir, exist_ok=True)
     work = tempfile.mkdtemp(prefix="console_browser_")
+    # Secured like every run (docs/security.md): one keystore for the test, passed to the
+    # console, the services and `ptsurg run` through $PTSURG_SECURITY.
+    keys = os.path.join(work, "keystore")
+    subprocess.run([ptsurg, "security", "init", keys], check=True, capture_output=True, timeout=120)
+    os.environ["PTSURG_SECURITY"] = keys
     scenario = os.path.join(root, "deploy", "scenarios", "step.yaml")
     dds = ["--domain", domain, "--profile", "ptsurg_test", "--qos-file", os.path.join(root, "deploy", "qos", "ptsurg_qos.xml")]
     c = cp.Checks()

@@ -33,6 +33,11 @@ import console_proc as cp  # noqa: E402
 def main():
     ptsurg, root, domain = sys.argv[1], sys.argv[2], sys.argv[3]
     work = tempfile.mkdtemp(prefix="console_http_")
+    # Secured like every run (docs/security.md): one keystore for the test, passed to the
+    # console, the services and `ptsurg run` through $PTSURG_SECURITY.
+    keys = os.path.join(work, "keystore")
+    subprocess.run([ptsurg, "security", "init", keys], check=True, capture_output=True, timeout=120)
+    os.environ["PTSURG_SECURITY"] = keys
     supervisor_bin = os.path.join(os.path.dirname(ptsurg), "..", "services", "bin", "ptsurg-supervisor")
     scenario = os.path.join(root, "deploy", "scenarios", "step.yaml")
     dds = ["--domain", domain, "--profile", "ptsurg_test", "--qos-file", os.path.join(root, "deploy", "qos", "ptsurg_qos.xml")]
