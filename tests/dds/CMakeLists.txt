@@ -36,7 +36,9 @@ ptsurg_dds_test(test_dds_supervisor_realtime SERIAL SOURCES supervisor_realtime_
 if(TARGET ptsurg)
   add_test(NAME dds.cli_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_run_cli.sh $<TARGET_FILE:ptsurg>
                                     ${PROJECT_SOURCE_DIR} 48)
-  set_tests_properties(dds.cli_run PROPERTIES TIMEOUT 120)
+  # Open: it tests the run's outputs; the secured default run is dds.cli_security's (a
+  # secured start-up was seen to stall under heavy load, docs/security.md "Known issues").
+  set_tests_properties(dds.cli_run PROPERTIES TIMEOUT 120 ENVIRONMENT PTSURG_SECURITY=off)
   add_test(NAME dds.cli_alarms COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_alarms_cli.sh $<TARGET_FILE:ptsurg>
                                        ${PROJECT_SOURCE_DIR} 136)
   set_tests_properties(dds.cli_alarms PROPERTIES TIMEOUT 180 ENVIRONMENT PTSURG_SECURITY=off)
