@@ -302,7 +302,7 @@ TEST_CASE("DnnConfig::validate names the offending key", "[dnn][validate]") {
   CHECK(with([](DnnConfig& c) { c.activations.push_back(Activation::kTanh); }) == p + ".activations");
   CHECK(with([](DnnConfig& c) { c.init_weight_scale = -0.1; }) == p + ".init_weight_scale");
   CHECK(with([](DnnConfig& c) { c.init_weight_scale = kNaN; }) == p + ".init_weight_scale");
-  CHECK(with([](DnnConfig& c) { c.gamma = 0.0; }) == p + ".gamma");
+  CHECK(with([](DnnConfig& c) { c.gamma = -1.0; }) == p + ".gamma");  // 0 is learning off (accepted)
   CHECK(with([](DnnConfig& c) { c.gamma = kNaN; }) == p + ".gamma");
   CHECK(with([](DnnConfig& c) { c.sigma = -1.0; }) == p + ".sigma");
   CHECK(with([](DnnConfig& c) { c.sigma = std::numeric_limits<double>::infinity(); }) ==
