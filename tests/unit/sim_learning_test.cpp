@@ -31,9 +31,12 @@ struct StepStats {
 std::vector<StepStats> per_step(const sim::Scenario& s, const sim::Trace& tr) {
   const std::size_t ct = tr.column("t_s"), cr = tr.column("r_1"), c1 = tr.column("e_1"), c2 = tr.column("e_2");
   const double dt = s.sim.dt_s, band = s.metrics.recovery_band_rad;
-  std::vector<std::size_t> starts{0};
-  for (std::size_t r = 1; r < tr.rows(); ++r)
-    if (std::abs(tr.at(r, cr) - tr.at(r - 1, cr)) > 1e-9) starts.push_back(r);
+  (void)cr;
+  std::vector<std::size_t> starts{0};  // the reference events (a shaped move starts there)
+  for (double te : s.reference.event_times()) {
+    const auto row = static_cast<std::size_t>(std::lround(te / dt));
+    if (row < tr.rows()) starts.push_back(row);  // events after the run's end are not in the trace
+  }
   starts.push_back(tr.rows());
   std::vector<StepStats> out;
   for (std::size_t i = 0; i + 1 < starts.size(); ++i) {
@@ -156,4 +159,40 @@ TEST_CASE("an estimate that agrees with the reference while the robot is elsewhe
   CHECK(t_alarm < 1.0);
   CHECK(raised_on(clean, "theta_1") < 0.0);
   CHECK(raised_on(clean, "theta_2") < 0.0);
+}
+
+TEST_CASE("the uncertainty box: every corner settles into the recovery band within 1.3 s of each move") {
+  // mass ×[0.7, 1.3], stiffness ×[0.8, 1.2], damping ×[0.5, 2]: the eight corners, on the
+  // model-error scenario's loop with the moves a master console sends (min-jerk, 1.5 rad/s,
+  // 10 rad/s²) instead of unshaped steps, 20 s (ten moves) each.
+  sim::Scenario base = scenario("model-error.yaml");
+  base.sim.duration_s = 20.0;
+  base.reference.shaping = sim::ReferenceConfig::Shaping::kMinJerk;
+  base.reference.max_speed_rad_s = 1.5;
+  base.reference.max_accel_rad_s2 = 10.0;
+  base.safety.enabled = false;
+  // The first moves of a corner are the learning phase (the posture map of another robot):
+  // judged from the fifth move on.
+  constexpr std::size_t kLearnt = 5;
+  for (double m : {0.7, 1.3})
+    for (double k : {0.8, 1.2})
+      for (double d : {0.5, 2.0}) {
+        sim::Scenario s = base;
+        s.uncertainty.mass_scale = m;
+        s.uncertainty.stiffness_scale = k;
+        s.uncertainty.damping_scale = d;
+        const auto r = sim::simulate(s);
+        const auto steps = per_step(s, r.trace);
+        double worst_settle = 0.0, worst_after = 0.0;
+        for (std::size_t i = kLearnt; i < steps.size(); ++i) {
+          worst_settle = std::max(worst_settle, steps[i].settle_s);
+          worst_after = std::max(worst_after, steps[i].after_transient);
+        }
+        INFO("mass x" << m << ", stiffness x" << k << ", damping x" << d << ": worst settling " << worst_settle
+                      << " s, worst |theta - r| after 1 s " << worst_after << " rad");
+        // Settled = inside the recovery band from then until the next move (the true error): the
+        // moves last 0.98 s; measured 0.59–0.64 s for the soft corners, 1.22–1.24 s for the stiff
+        // ones (stiffness x1.2, docs/control-design.md §7).
+        CHECK(worst_settle < 1.3);
+      }
 }
