@@ -4,6 +4,7 @@
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastrtps/utils/IPLocator.h>
+#include <fastdds/rtps/common/GuidPrefix_t.hpp>
 #include <fmt/format.h>
 
 #include <arpa/inet.h>
@@ -13,6 +14,7 @@
 #include <filesystem>
 #include <mutex>
 #include <set>
+#include <sstream>
 
 #ifndef PTSURG_DEFAULT_QOS_FILE
 #define PTSURG_DEFAULT_QOS_FILE "deploy/qos/ptsurg_qos.xml"
@@ -89,6 +91,19 @@ std::string default_qos_file() {
   return PTSURG_DEFAULT_QOS_FILE;
 }
 
+int unused_participant_id(int domain_id, const std::string& shm_dir, PortRule rule) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  auto used = [&](int port) { return fs::exists(fs::path(shm_dir) / fmt::format("fastrtps_port{}", port), ec); };
+  const int first = rule.base + rule.domain_gain * domain_id;
+  for (int id = 0; rule.user_unicast + rule.participant_gain * id < rule.domain_gain; ++id) {
+    if (used(first + rule.meta_unicast + rule.participant_gain * id)) continue;
+    if (used(first + rule.user_unicast + rule.participant_gain * id)) continue;
+    return id;
+  }
+  return -1;
+}
+
 Participant::Participant(const std::string& name, const TransportOptions& o,
                          std::shared_ptr<spdlog::logger> log)
     : name_(name), log_(std::move(log)) {
@@ -102,6 +117,18 @@ Participant::Participant(const std::string& name, const TransportOptions& o,
     throw DdsError(fmt::format("{}: no participant profile '{}' (ptsurg_shm, ptsurg_udp, ptsurg_test)", file,
                                o.profile));
   qos.name(name);
+  // Unless the profile sets one: a participant id whose shared-memory ports no
+  // killed process left behind (see unused_participant_id).
+  if (qos.wire_protocol().participant_id < 0) {
+    const auto& port = qos.wire_protocol().port;
+    PortRule rule;
+    rule.base = static_cast<int>(port.portBase);
+    rule.domain_gain = static_cast<int>(port.domainIDGain);
+    rule.participant_gain = static_cast<int>(port.participantIDGain);
+    rule.meta_unicast = static_cast<int>(port.offsetd1);
+    rule.user_unicast = static_cast<int>(port.offsetd3);
+    qos.wire_protocol().participant_id = unused_participant_id(o.domain_id, "/dev/shm", rule);
+  }
   for (const auto& peer : o.peers) {
     eprosima::fastrtps::rtps::Locator_t loc;
     loc.kind = LOCATOR_KIND_UDPv4;
@@ -118,8 +145,11 @@ Participant::Participant(const std::string& name, const TransportOptions& o,
   if (publisher_ == nullptr) throw DdsError(fmt::format("{}: could not create the Publisher", name));
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (subscriber_ == nullptr) throw DdsError(fmt::format("{}: could not create the Subscriber", name));
-  log_->info("participant '{}' on domain {} (profile '{}' of {}{})", name, o.domain_id, o.profile, file,
-             o.peers.empty() ? "" : fmt::format(", {} extra peer(s)", o.peers.size()));
+  std::ostringstream prefix;
+  prefix << participant_->guid().guidPrefix;
+  log_->info("participant '{}' on domain {} (profile '{}' of {}{}; participant id {}, GUID prefix {})", name,
+             o.domain_id, o.profile, file, o.peers.empty() ? "" : fmt::format(", {} extra peer(s)", o.peers.size()),
+             qos.wire_protocol().participant_id, prefix.str());
 }
 
 Participant::~Participant() {

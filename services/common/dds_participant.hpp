@@ -52,6 +52,26 @@ struct TransportOptions {
 /// $PTSURG_QOS_FILE if set, else deploy/qos/ptsurg_qos.xml of the source tree.
 std::string default_qos_file();
 
+/// RTPS port numbers of a participant (the shared-memory transport uses the same
+/// numbers for its ports, files `fastrtps_port<N>` in /dev/shm).
+struct PortRule {
+  int base = 7400, domain_gain = 250, participant_gain = 2, meta_unicast = 10, user_unicast = 11;
+};
+
+/// The lowest participant id of `domain_id` neither of whose unicast ports
+/// (metatraffic, user) has a `fastrtps_port<N>` file in `shm_dir`, or -1 if none
+/// in [0, 119] (the ids whose ports stay within the domain's 250).
+///
+/// Why: Fast DDS 2.9.1 gives a restarted process the killed one's participant id
+/// (its port numbers), finds the killed one's port a zombie, unlinks it and creates
+/// a new one without marking the old one failed. Survivors that had opened the old
+/// port keep writing to the unlinked copy, which nobody reads: they never reach the
+/// restarted process over shared memory (docs/performance.md, "A killed and
+/// restarted controller"). A port a killed process left has its file until the
+/// launcher removes it; live participants' ports have theirs: an id without files
+/// is one no survivor holds a stale port of.
+int unused_participant_id(int domain_id, const std::string& shm_dir = "/dev/shm", PortRule rule = {});
+
 /// Which timing policies a service applies to the loop topics.
 struct TimingPolicy {
   bool deadline = true;

@@ -3,6 +3,7 @@
 // one whose lock is held, or that is younger than the age guard, stays.
 
 #include "services/launcher/shm_cleanup.hpp"
+#include "services/common/dds_participant.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -103,4 +104,34 @@ TEST_CASE("orphan ports of the run's domain are removed and other ports stay", "
   CHECK_FALSE(fs::exists(d / "sem.fastrtps_port18910_mutex"));
   CHECK(fs::exists(d / "fastrtps_port18912"));
   CHECK(fs::exists(d / "fastrtps_port7410"));
+}
+
+// A restarted service must not take the participant id (the port numbers) of a
+// killed one: Fast DDS 2.9.1 would unlink the killed one's port and create a new
+// one while the survivors keep writing to the unlinked copy
+// (services/common/dds_participant.hpp, unused_participant_id).
+TEST_CASE("a participant takes the lowest id without port files of its domain", "[shm]") {
+  using ptsurg::services::unused_participant_id;
+  TempDir dir;
+  auto touch = [&](const std::string& n) { std::ofstream(dir.path / n) << "x"; };
+  CHECK(unused_participant_id(0, dir.path.string()) == 0);
+  // Domain 0: id 0 has ports 7410 (metatraffic) and 7411 (user), id 1 7412/7413, id 2 7414/7415.
+  touch("fastrtps_port7410");  // a live or killed participant 0: both ports count
+  touch("fastrtps_port7413");  // only the user port of id 1 left
+  touch("fastrtps_port7400");  // the domain's multicast port is no participant's
+  CHECK(unused_participant_id(0, dir.path.string()) == 2);
+  // Another domain's ports (domain 1 starts at 7650) do not count, and the other way round.
+  CHECK(unused_participant_id(1, dir.path.string()) == 0);
+  touch("fastrtps_port7660");
+  touch("fastrtps_port7663");
+  CHECK(unused_participant_id(1, dir.path.string()) == 2);
+  CHECK(unused_participant_id(0, dir.path.string()) == 2);
+  // Lock files and semaphores are not ports.
+  touch("fastrtps_port7414_el");
+  touch("sem.fastrtps_port7415_mutex");
+  CHECK(unused_participant_id(0, dir.path.string()) == 2);
+  // Every id of the domain taken: none (the caller leaves the choice to Fast DDS).
+  for (int id = 0; id < 120; ++id) touch("fastrtps_port" + std::to_string(7400 + 10 + 2 * id));
+  CHECK(unused_participant_id(0, dir.path.string()) == -1);
+  CHECK(unused_participant_id(0, (dir.path / "missing").string()) == 0);
 }
