@@ -119,7 +119,9 @@ Participant::Participant(const std::string& name, const TransportOptions& o,
   qos.name(name);
   // Unless the profile sets one: a participant id whose shared-memory ports no
   // killed process left behind (see unused_participant_id).
-  if (qos.wire_protocol().participant_id < 0) {
+  if (o.participant_id >= -1) {
+    qos.wire_protocol().participant_id = o.participant_id;
+  } else if (qos.wire_protocol().participant_id < 0) {
     const auto& port = qos.wire_protocol().port;
     PortRule rule;
     rule.base = static_cast<int>(port.portBase);

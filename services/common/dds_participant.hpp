@@ -47,7 +47,12 @@ struct TransportOptions {
   std::string qos_file;            ///< XML profiles; empty: default_qos_file()
   std::string profile = "ptsurg_shm";  ///< participant profile of that file
   std::vector<std::string> peers;  ///< extra UDPv4 initial peers (IPv4 addresses)
+  /// RTPS participant id: kUnusedParticipantId (default) takes unused_participant_id()
+  /// unless the profile sets one; -1 leaves the choice to Fast DDS (which reuses a
+  /// killed process's ports); >= 0 is taken as given.
+  int participant_id = -2;
 };
+inline constexpr int kUnusedParticipantId = -2;
 
 /// $PTSURG_QOS_FILE if set, else deploy/qos/ptsurg_qos.xml of the source tree.
 std::string default_qos_file();

@@ -38,3 +38,10 @@ if(TARGET ptsurg)
                                        ${PROJECT_SOURCE_DIR} 136)
   set_tests_properties(dds.cli_alarms PROPERTIES TIMEOUT 180)
 endif()
+
+# A peer killed while its shared-memory listener is busy, and restarted.
+add_executable(test_dds_shm_peer shm_peer.cpp)
+target_link_libraries(test_dds_shm_peer PRIVATE ptsurg::services_common ptsurg_warnings)
+ptsurg_dds_test(test_dds_shm_restart SOURCES shm_restart_test.cpp LIBS ptsurg::launcher)
+target_compile_definitions(test_dds_shm_restart PRIVATE PTSURG_TEST_PEER="$<TARGET_FILE:test_dds_shm_peer>")
+add_dependencies(test_dds_shm_restart test_dds_shm_peer)
