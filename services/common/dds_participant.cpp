@@ -119,8 +119,19 @@ Participant::Participant(const std::string& name, const TransportOptions& o,
   qos.name(name);
   // Unless the profile sets one: a participant id whose shared-memory ports no
   // killed process left behind (see unused_participant_id).
-  if (o.participant_id >= -1) {
-    qos.wire_protocol().participant_id = o.participant_id;
+  int requested = o.participant_id;
+  // $PTSURG_PARTICIPANT_ID: "fastdds" (Fast DDS's own choice, -1) or an id, for every
+  // participant of the process (an operator's override, like $PTSURG_QOS_FILE).
+  if (const char* env = std::getenv("PTSURG_PARTICIPANT_ID"); env != nullptr && *env != '\0') {
+    const std::string v = env;
+    char* end = nullptr;
+    const long id = std::strtol(env, &end, 10);
+    if (v == "fastdds") requested = -1;
+    else if (*end == '\0' && id >= 0 && id <= 119) requested = static_cast<int>(id);
+    else throw DdsError(fmt::format("$PTSURG_PARTICIPANT_ID '{}': not 'fastdds' nor an id in [0, 119]", v));
+  }
+  if (requested >= -1) {
+    qos.wire_protocol().participant_id = requested;
   } else if (qos.wire_protocol().participant_id < 0) {
     const auto& port = qos.wire_protocol().port;
     PortRule rule;

@@ -49,7 +49,8 @@ struct TransportOptions {
   std::vector<std::string> peers;  ///< extra UDPv4 initial peers (IPv4 addresses)
   /// RTPS participant id: kUnusedParticipantId (default) takes unused_participant_id()
   /// unless the profile sets one; -1 leaves the choice to Fast DDS (which reuses a
-  /// killed process's ports); >= 0 is taken as given.
+  /// killed process's ports); >= 0 is taken as given. $PTSURG_PARTICIPANT_ID
+  /// ("fastdds" or an id) overrides it.
   int participant_id = -2;
 };
 inline constexpr int kUnusedParticipantId = -2;
