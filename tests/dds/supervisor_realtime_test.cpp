@@ -9,6 +9,7 @@
 
 #include <signal.h>
 
+#include <map>
 #include <set>
 
 using namespace ptsurg::testing;
@@ -92,15 +93,21 @@ TEST_CASE("a killed controller: 'controller lost' at high priority and the plant
     for (const auto& s : console.alarms()) last[s.alarm.alarm_id()] = s.alarm;
     return last;
   };
-  std::set<std::uint32_t> ack_sent;
+  // Acknowledged as the operator would: each alarm that is not, again 0.5 s after
+  // the last request (an alarm raised again after its acknowledgement, e.g. by a
+  // short stall while the new controller starts, needs a new one: acknowledging
+  // each id only once left it LATCHED for good).
+  std::map<std::uint32_t, int> ack_sent_at;
   bool all_clear = false;
   for (int i = 0; i < 300 && !all_clear; ++i) {
     all_clear = true;
     for (const auto& [id, a] : latest()) {
       if (!hold_kind(a) || a.state() == idl::ALARM_STATE_CLEARED) continue;
       all_clear = false;
-      if (a.state() != idl::ALARM_STATE_ACKNOWLEDGED && ack_sent.insert(id).second)
-        console.request(idl::OPERATOR_REQUEST_ACKNOWLEDGE, id);
+      if (a.state() == idl::ALARM_STATE_ACKNOWLEDGED) continue;
+      if (auto it = ack_sent_at.find(id); it != ack_sent_at.end() && i - it->second < 10) continue;
+      ack_sent_at[id] = i;
+      console.request(idl::OPERATOR_REQUEST_ACKNOWLEDGE, id);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
