@@ -90,8 +90,9 @@ const ControlOutput& PtftcController::step(const ControlInput& in, double dt_s) 
   const Vec2 v = -k_ * x_bar - k_r_ * z_pt + config_.k_delta * delta_ - phi;  // (77)
   Vec2 phi_th = Vec2::Zero(), phi_r = Vec2::Zero();  // posture: φ̂(θ̂), φ̂(r) in N·m
   if (posture) {
-    phi_th = config_.dnn_output_scale * dnn_.forward(th);
     phi_r = config_.dnn_output_scale * dnn_.forward(in.r_rad);
+    // Last, so the network's stored input is θ̂: the update below takes Ψ_j there.
+    phi_th = config_.dnn_output_scale * dnn_.forward(th);
   }
 
   Vec2 u;
@@ -137,8 +138,7 @@ const ControlOutput& PtftcController::step(const ControlInput& in, double dt_s) 
     Vec2 g = config_.dnn_tracking_gain * (bpz + config_.m_gain * in.e_y);
     if (posture) {
       if (om.cwiseAbs().maxCoeff() < config_.dnn_quasi_static_rad_s)
-        g += config_.dnn_prediction_gain * (in.fa_hat - phi_th);
-      dnn_.forward(th);  // Ψ_j at θ̂, where f̂_a was booked
+        g += config_.dnn_prediction_gain * (in.fa_hat - phi_th);  // Ψ_j at θ̂ (forward above)
     }
     if (config_.dnn.gamma > 0.0) dnn_.update(g, rho, dt_s);
     // (56) and, in filter mode, (59).

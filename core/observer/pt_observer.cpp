@@ -82,6 +82,16 @@ double halton(int index, int base) {
   return r;
 }
 
+// One classical RK4 step of x' = f(x) over dt.
+template <class V, class F>
+V rk4(const V& x, double dt, F&& f) {
+  const V k1 = f(x);
+  const V k2 = f(V(x + 0.5 * dt * k1));
+  const V k3 = f(V(x + 0.5 * dt * k2));
+  const V k4 = f(V(x + dt * k3));
+  return x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
 }  // namespace
 
 Mat6 PtObserver::a_l(const ObserverConfig& c) {
@@ -220,11 +230,7 @@ const ObserverOutput& PtObserver::step(const ObserverInput& in, double dt_s) {
         const Vec2 s = sbar(xi) - y;
         return Vec6(h_inv_ * (drift(xi, u_s + fa_hat_) - l_ * s) - pi_rho * s + constant);
       };
-      const Vec6 k1 = deriv(pi_hat_);
-      const Vec6 k2 = deriv(pi_hat_ + 0.5 * dt_s * k1);
-      const Vec6 k3 = deriv(pi_hat_ + 0.5 * dt_s * k2);
-      const Vec6 k4 = deriv(pi_hat_ + dt_s * k3);
-      pi_hat_ += dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+      pi_hat_ = rk4(pi_hat_, dt_s, deriv);
       if (hold_faults) pi_hat_.tail<2>() = -y;  // ξ̂_fs = 0
     } else {
       // [π̂; f̂_a] integrated together with RK4 (f̂_a is a state of the law, not a slow bias).
@@ -258,11 +264,7 @@ const ObserverOutput& PtObserver::step(const ObserverInput& in, double dt_s) {
       Vec8 x;
       x << pi_hat_, fa_hat_;
       if (window) x.segment<2>(4) = fs_hold_ - y;
-      const Vec8 k1 = deriv(x);
-      const Vec8 k2 = deriv(x + 0.5 * dt_s * k1);
-      const Vec8 k3 = deriv(x + 0.5 * dt_s * k2);
-      const Vec8 k4 = deriv(x + dt_s * k3);
-      x += dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+      x = rk4(x, dt_s, deriv);
       pi_hat_ = x.head<6>();
       fa_hat_ = x.tail<2>();
       if (window) pi_hat_.tail<2>() = fs_hold_ - y;
